@@ -1,0 +1,2 @@
+add_executable(mdmp main.cpp)
+target_link_libraries(mdmp PRIVATE mdmp_engine)

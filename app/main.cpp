@@ -1,0 +1,235 @@
+// mdmp: command-line front end. Subcommands are plain functions in a table, as in ninja's tools.
+#include "engine/error.h"
+#include "engine/gemm.h"
+#include "engine/model.h"
+#include "engine/npy.h"
+#include "engine/sampler.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+using namespace mdmp;
+
+namespace {
+
+constexpr const char * version = "0.1.0";
+
+struct args {
+    std::vector<std::string> pos;
+    std::vector<std::pair<std::string, std::string>> opts; // --key value (value "" for flags)
+    bool has(const std::string & k) const {
+        for (auto & [a, b] : opts)
+            if (a == k) return true;
+        return false;
+    }
+    std::string get(const std::string & k, const std::string & def = "") const {
+        for (auto & [a, b] : opts)
+            if (a == k) return b;
+        return def;
+    }
+};
+
+args parse(int argc, char ** argv, int first, const std::vector<std::string> & flags) {
+    args a;
+    for (int i = first; i < argc; ++i) {
+        std::string s = argv[i];
+        if (s.rfind("--", 0) == 0) {
+            std::string key = s.substr(2), val;
+            const size_t eq = key.find('=');
+            if (eq != std::string::npos) {
+                val = key.substr(eq + 1);
+                key = key.substr(0, eq);
+            } else if (std::find(flags.begin(), flags.end(), key) == flags.end()) {
+                if (i + 1 >= argc) fail("option --%s needs a value", key.c_str());
+                val = argv[++i];
+            }
+            a.opts.emplace_back(key, val);
+        } else {
+            a.pos.push_back(s);
+        }
+    }
+    return a;
+}
+
+long parse_int(const args & a, const std::string & k, long def) {
+    if (!a.has(k)) return def;
+    const std::string v = a.get(k);
+    char * end = nullptr;
+    const long x = std::strtol(v.c_str(), &end, 10);
+    if (v.empty() || *end) fail("option --%s: '%s' is not an integer", k.c_str(), v.c_str());
+    return x;
+}
+
+double parse_float(const args & a, const std::string & k, double def) {
+    if (!a.has(k)) return def;
+    const std::string v = a.get(k);
+    char * end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end || !std::isfinite(x)) fail("option --%s: '%s' is not a finite number", k.c_str(), v.c_str());
+    return x;
+}
+
+// Writes through a temporary file in the same directory, renamed when complete.
+template <typename Fn>
+void write_atomically(const std::string & path, Fn && write) {
+    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+    try {
+        write(tmp);
+    } catch (...) {
+        std::remove(tmp.c_str());
+        throw;
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        std::remove(tmp.c_str());
+        fail("%s: cannot rename the finished output into place: %s", path.c_str(), std::strerror(errno));
+    }
+}
+
+int cmd_info(int argc, char ** argv) {
+    args a = parse(argc, argv, 2, {});
+    if (a.pos.size() != 1) fail("usage: mdmp info MODEL.safetensors");
+    mdmp_model m = load_model(a.pos[0]);
+    const model_config & c = m.config;
+    std::printf("model        %s%s%s\n", a.pos[0].c_str(), c.name.empty() ? "" : "  ", c.name.c_str());
+    std::printf("parameters   %zu (%.1f MB float32)\n", m.n_params, m.n_params * 4.0 / 1e6);
+    std::printf("motion       %s, %d features x %d frames at %g fps, prefix %d frames (%.2f s)\n", c.representation.c_str(), c.n_feats, c.n_frames,
+                double(c.fps), c.prefix_frames, c.prefix_frames / double(c.fps));
+    std::printf("network      %s GCN, latent %d, %d layers x %d heads, ff %d, %s\n", c.use_gcn ? "with" : "without", c.latent_dim, c.num_layers,
+                c.num_heads, c.ff_size, c.activation == activation_kind::gelu ? "gelu" : "relu");
+    std::printf("diffusion    %d steps, %s schedule, %s variance\n", c.diffusion_steps, c.noise_schedule == noise_schedule_kind::cosine ? "cosine" : "linear",
+                c.learned_variance ? "learned (LEARNED_RANGE)" : "fixed (FIXED_LARGE)");
+    if (c.text_cond)
+        std::printf("text         %s, %d-d embedding%s; guidance %g\n", c.text_encoder.c_str(), c.text_embed_dim,
+                    c.text_always_masked ? ", always masked (upstream behaviour: the text has no effect)" : "", double(c.guidance));
+    else
+        std::printf("text         none\n");
+    if (!c.source.empty()) std::printf("source       %s\n", c.source.c_str());
+    std::printf("cost         %.2f GFLOP per sample per forward\n", forward_flops(c) / 1e9);
+    return 0;
+}
+
+int cmd_sample(int argc, char ** argv) {
+    args a = parse(argc, argv, 2, {"quiet"});
+    const std::string model_path = a.get("model"), motion_path = a.get("motion"), out_path = a.get("out");
+    if (model_path.empty() || motion_path.empty() || out_path.empty())
+        fail("usage: mdmp sample --model M.safetensors --motion FEATURES.npy --out OUT.npy [--reps R] [--seed S] [--noise NOISE.npy] "
+             "[--guidance G] [--prefix P] [--text-embed E.npy] [--threads N] [--keep-steps STEPS.npy]");
+    mdmp_model m = load_model(model_path);
+    const model_config & c = m.config;
+    const int N = c.n_frames, F = c.n_feats;
+    const int reps = int(parse_int(a, "reps", 1));
+    if (reps < 1 || reps > 1000) fail("option --reps: %d outside [1, 1000]", reps);
+    const int prefix = int(parse_int(a, "prefix", c.prefix_frames));
+    const int threads = int(parse_int(a, "threads", 0));
+
+    npy_array mo = read_npy(motion_path);
+    if (mo.shape.size() != 2 || mo.shape[1] != F)
+        fail("%s: motion has shape %s, expected [frames, %d] feature vectors", motion_path.c_str(), shape_str(mo.shape).c_str(), F);
+    const int T_in = int(mo.shape[0]);
+    if (T_in < prefix) fail("%s: %d frames is shorter than the %d-frame prefix", motion_path.c_str(), T_in, prefix);
+    // Normalise; frames past the input stay zero in normalised space (upstream padding).
+    std::vector<float> motion(size_t(N) * F, 0.0f);
+    for (int f = 0; f < std::min(T_in, N); ++f)
+        for (int j = 0; j < F; ++j) {
+            const float v = mo.data[size_t(f) * F + j];
+            if (!std::isfinite(v)) fail("%s: NaN or Inf at frame %d, feature %d", motion_path.c_str(), f, j);
+            motion[size_t(f) * F + j] = (v - m.mean[size_t(j)]) / m.std[size_t(j)];
+        }
+    std::vector<float> text;
+    if (a.has("text-embed")) {
+        npy_array te = read_npy(a.get("text-embed"));
+        if (te.numel() != c.text_embed_dim) fail("%s: text embedding has %lld values, the model takes %d", a.get("text-embed").c_str(), (long long) te.numel(), c.text_embed_dim);
+        text = te.data;
+    }
+    noise_source noise = a.has("noise") ? noise_source::from_npy(a.get("noise"), c.diffusion_steps, reps, N, F)
+                                        : noise_source::seeded_with(uint64_t(parse_int(a, "seed", 10)));
+    const float guidance = float(parse_float(a, "guidance", c.guidance));
+
+    thread_pool pool(threads);
+    sampler smp(m, pool, reps);
+    const std::string note = smp.guidance_note(guidance, !text.empty());
+    const bool quiet = a.has("quiet") || !isatty(2);
+    if (!note.empty()) std::fprintf(stderr, "note: %s\n", note.c_str());
+    sample_request req;
+    req.reps = reps;
+    req.motion = motion.data();
+    req.prefix_frames = prefix;
+    req.text_embed = text.empty() ? nullptr : text.data();
+    req.guidance = guidance;
+    req.noise = &noise;
+    req.record_steps = a.has("keep-steps");
+    const auto t0 = std::chrono::steady_clock::now();
+    req.on_step = [&](const step_info & s) {
+        if (!quiet) {
+            const int w = 30, done = (s.step + 1) * w / s.steps;
+            std::fprintf(stderr, "\rsampling [%.*s%*s] step %d/%d, %d repetition%s", done, "##############################", w - done, "", s.step + 1,
+                         s.steps, s.reps, s.reps == 1 ? "" : "s");
+            if (s.step + 1 == s.steps) std::fputc('\n', stderr);
+        }
+        return true;
+    };
+    sample_result r = smp.run(req);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // De-normalise into feature space.
+    for (size_t i = 0; i < r.sample.size(); ++i) r.sample[i] = r.sample[i] * m.std[i % F] + m.mean[i % F];
+    for (size_t i = 0; i < r.rec_x0.size(); ++i) r.rec_x0[i] = r.rec_x0[i] * m.std[i % F] + m.mean[i % F];
+    write_atomically(out_path, [&](const std::string & tmp) { write_npy(tmp, {reps, N, F}, r.sample.data()); });
+    if (req.record_steps)
+        write_atomically(a.get("keep-steps"), [&](const std::string & tmp) { write_npy(tmp, {c.diffusion_steps, reps, N, F}, r.rec_x0.data()); });
+    std::fprintf(stderr, "sampled %d repetition%s x %d steps (%d forward%s per step) in %.2f s with %d threads -> %s\n", reps, reps == 1 ? "" : "s",
+                 c.diffusion_steps, r.forwards_per_step, r.forwards_per_step == 1 ? "" : "s", secs, pool.size(), out_path.c_str());
+    return 0;
+}
+
+int cmd_help(int, char **);
+
+struct command {
+    const char * name;
+    const char * help;
+    int (*run)(int, char **);
+};
+
+const command commands[] = {
+    {"info", "describe a model file", cmd_info},
+    {"sample", "run the diffusion sampler on a feature-vector motion (.npy)", cmd_sample},
+    {"help", "list the commands", cmd_help},
+};
+
+int cmd_help(int, char **) {
+    std::printf("usage: mdmp COMMAND [options]\n\ncommands:\n");
+    for (const auto & c : commands) std::printf("  %-8s %s\n", c.name, c.help);
+    std::printf("\nmdmp %s, docs in docs/\n", version);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char ** argv) {
+    if (argc < 2) {
+        cmd_help(argc, argv);
+        return 2;
+    }
+    const std::string name = argv[1];
+    if (name == "--version" || name == "version") {
+        std::printf("mdmp %s (OpenBLAS core %s)\n", version, blas_core_name());
+        return 0;
+    }
+    if (name == "--help" || name == "-h") return cmd_help(argc, argv);
+    for (const auto & c : commands) {
+        if (name != c.name) continue;
+        try {
+            return c.run(argc, argv);
+        } catch (const std::exception & e) {
+            std::fprintf(stderr, "mdmp %s: error: %s\n", c.name, e.what());
+            return 1;
+        }
+    }
+    std::fprintf(stderr, "mdmp: unknown command '%s' (try 'mdmp help')\n", name.c_str());
+    return 2;
+}

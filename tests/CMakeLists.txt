@@ -1,0 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(mdmp_tests
+  test-npy.cpp
+  test-safetensors.cpp
+  test-model-load.cpp
+  test-schedule.cpp
+  test-noise.cpp
+  test-gemm.cpp
+  test-forward.cpp
+  test-sampler.cpp
+  test-fullsize.cpp
+)
+target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(mdmp_tests PRIVATE
+  MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize")
+gtest_discover_tests(mdmp_tests
+  TEST_FILTER "-FullSize*"
+  DISCOVERY_TIMEOUT 60)
+
+# Full-size parity: the reference (PyTorch) writes an upstream-style checkpoint, the converter turns it
+# into our format, and the reference writes golden outputs for it; the C++ test then compares.
+find_program(MDMP_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(FULLSIZE_DIR ${CMAKE_CURRENT_BINARY_DIR}/fullsize)
+add_test(NAME fullsize_generate
+  COMMAND ${CMAKE_COMMAND} -E env MDMP_PYTHON=${MDMP_PYTHON}
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/fullsize-generate.sh ${PROJECT_SOURCE_DIR} ${FULLSIZE_DIR})
+set_tests_properties(fullsize_generate PROPERTIES FIXTURES_SETUP fullsize TIMEOUT 900 SKIP_RETURN_CODE 77)
+foreach(variant FixedVariance LearnedVariance)
+  add_test(NAME FullSize.Parity${variant} COMMAND mdmp_tests --gtest_filter=FullSize.Parity${variant})
+  set_tests_properties(FullSize.Parity${variant} PROPERTIES FIXTURES_REQUIRED fullsize TIMEOUT 900
+                       SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+endforeach()
+
+# The Python tools' own tests (reference, converter).
+add_test(NAME python_tools
+  COMMAND ${MDMP_PYTHON} -m unittest discover -s tools/tests -t tools/tests
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_tools PROPERTIES TIMEOUT 600)

@@ -1,0 +1,92 @@
+#include "engine/forward.h"
+#include "test-util.h"
+
+using namespace mdmp;
+using namespace mdmp::test;
+
+namespace {
+
+struct golden_forward {
+    safetensors_file g;
+    std::vector<int64_t> t;
+    int B = 0;
+    explicit golden_forward(const std::string & name) : g(fixture(name + ".golden.safetensors")) {
+        t = g.i64("forward.t");
+        B = int(t.size());
+    }
+    forward_inputs inputs(const mdmp_model & m) const {
+        forward_inputs in;
+        in.batch = B;
+        in.x = g.f32("forward.x").data();
+        in.t = t.data();
+        in.motion = g.f32("forward.motion").data();
+        in.prefix_frames = m.config.prefix_frames;
+        if (g.has("forward.text_embed")) {
+            in.text_embed = g.f32("forward.text_embed").data();
+            in.text_keep = g.f32("forward.text_keep").data();
+        }
+        return in;
+    }
+};
+
+void check_forward(const std::string & name, int threads) {
+    mdmp_model m = load_model(fixture(name + ".model.safetensors"));
+    golden_forward gf(name);
+    thread_pool pool(threads);
+    forward_state st(m, gf.B, pool);
+    const auto & c = m.config;
+    std::vector<float> out(size_t(gf.B) * c.n_frames * c.out_feats());
+    forward_trace trace;
+    forward(st, gf.inputs(m), out.data(), &trace);
+
+    auto ref = gf.g.f32("forward.out", {gf.B, c.n_frames, c.out_feats()});
+    EXPECT_GT(max_abs(ref.data(), ref.size()), 0.05f) << "golden output is degenerate";
+    EXPECT_LE(max_abs_diff(out.data(), ref.data(), out.size()), 1e-4f) << name << " output";
+    auto in_ref = gf.g.f32("forward.act.input", {gf.B, c.n_frames, c.latent_dim});
+    EXPECT_LE(max_abs_diff(trace.input.data(), in_ref.data(), in_ref.size()), 1e-4f) << name << " input process";
+    for (int l = 0; l < c.num_layers; ++l) {
+        auto lr = gf.g.f32("forward.act.layer" + std::to_string(l), {gf.B, c.seq_len(), c.latent_dim});
+        EXPECT_LE(max_abs_diff(trace.layers[size_t(l)].data(), lr.data(), lr.size()), 1e-4f) << name << " layer " << l;
+    }
+}
+
+} // namespace
+
+TEST(Forward, FixedVarianceMatchesReference) { check_forward("tiny_fixed", 2); }
+TEST(Forward, LearnedVarianceWithTextMatchesReference) { check_forward("tiny_lv", 2); }
+TEST(Forward, LinearNoTextMatchesReference) { check_forward("tiny_linear", 2); }
+TEST(Forward, SingleThreadMatchesReference) { check_forward("tiny_lv", 1); }
+
+// With upstream's text masking the caption cannot reach the network; with working text it must.
+TEST(Forward, TextMaskingAndPrefixInjection) {
+    for (const char * name : {"tiny_fixed", "tiny_lv"}) {
+        mdmp_model m = load_model(fixture(std::string(name) + ".model.safetensors"));
+        golden_forward gf(name);
+        thread_pool pool(2);
+        forward_state st(m, gf.B, pool);
+        const auto & c = m.config;
+        const size_t n_out = size_t(gf.B) * c.n_frames * c.out_feats();
+        std::vector<float> a(n_out), b(n_out);
+        forward_inputs in = gf.inputs(m);
+        std::vector<float> keep_all(size_t(gf.B), 1.0f), text(size_t(gf.B) * c.text_embed_dim);
+        for (size_t i = 0; i < text.size(); ++i) text[i] = float(i % 7) - 3.0f;
+        in.text_embed = gf.g.f32("forward.text_embed").data();
+        in.text_keep = keep_all.data();
+        forward(st, in, a.data());
+        in.text_embed = text.data();
+        forward(st, in, b.data());
+        if (c.text_always_masked) EXPECT_EQ(a, b) << name;
+        else EXPECT_GT(max_abs_diff(a.data(), b.data(), n_out), 1e-3f) << name;
+
+        // Changing x_t inside the prefix changes nothing; outside it does.
+        std::vector<float> x(gf.g.f32("forward.x").begin(), gf.g.f32("forward.x").end());
+        in.x = x.data();
+        forward(st, in, a.data());
+        x[0] += 5.0f; // frame 0 of sample 0 is a prefix frame
+        forward(st, in, b.data());
+        EXPECT_EQ(a, b) << name;
+        x[size_t(c.prefix_frames) * c.n_feats] += 5.0f; // first predicted frame
+        forward(st, in, b.data());
+        EXPECT_GT(max_abs_diff(a.data(), b.data(), n_out), 1e-4f) << name;
+    }
+}

@@ -1,0 +1,53 @@
+#include "engine/safetensors.h"
+#include "test-util.h"
+
+using namespace mdmp;
+using namespace mdmp::test;
+
+TEST(Safetensors, ReadsTensorsAndMetadata) {
+    temp_dir d;
+    write_safetensors(d.file("a.safetensors"), {{"w", f32_tensor({2, 3}, {1, 2, 3, 4, 5, 6})}, {"b", f32_tensor({3}, {7, 8, 9})}},
+                      {{"k", "v"}});
+    safetensors_file f(d.file("a.safetensors"));
+    EXPECT_EQ(f.metadata().at("k"), "v");
+    auto w = f.f32("w", {2, 3});
+    ASSERT_EQ(w.size(), 6u);
+    EXPECT_EQ(w[4], 5.0f);
+    EXPECT_EQ(f.f32("b")[2], 9.0f);
+    expect_error([&] { f.f32("w", {3, 2}); }, {"a.safetensors", "'w'", "expected [3, 2]", "got [2, 3]"});
+    expect_error([&] { f.get("nope"); }, {"a.safetensors", "missing tensor 'nope'"});
+}
+
+TEST(Safetensors, RejectsDamagedFiles) {
+    temp_dir d;
+    write_safetensors(d.file("good.safetensors"), {{"w", f32_tensor({4}, {1, 2, 3, 4})}}, {});
+    const std::string good = read_bytes(d.file("good.safetensors"));
+
+    expect_error([&] { safetensors_file f(d.file("absent.safetensors")); }, {"absent.safetensors", "cannot open"});
+
+    write_bytes(d.file("short.safetensors"), good.substr(0, 5));
+    expect_error([&] { safetensors_file f(d.file("short.safetensors")); }, {"short.safetensors", "truncated"});
+
+    write_bytes(d.file("cut.safetensors"), good.substr(0, good.size() - 4));
+    expect_error([&] { safetensors_file f(d.file("cut.safetensors")); }, {"cut.safetensors", "'w'", "outside"});
+
+    std::string bad = good;
+    bad[9] = '#'; // break the JSON
+    write_bytes(d.file("json.safetensors"), bad);
+    expect_error([&] { safetensors_file f(d.file("json.safetensors")); }, {"json.safetensors", "not valid JSON"});
+
+    write_bytes(d.file("len.safetensors"), std::string("\xff\xff\xff\xff\x00\x00\x00\x00", 8) + "{}");
+    expect_error([&] { safetensors_file f(d.file("len.safetensors")); }, {"len.safetensors", "header length"});
+
+    std::string c64 = good;
+    c64.replace(c64.find("F32"), 3, "C64");
+    write_bytes(d.file("dtype.safetensors"), c64);
+    expect_error([&] { safetensors_file f(d.file("dtype.safetensors")); }, {"dtype.safetensors", "'w'", "unsupported dtype C64"});
+
+    write_safetensors(d.file("size.safetensors"), {{"w", raw_tensor{dtype::f32, {3}, std::string(8, '\0')}}}, {});
+    expect_error([&] { safetensors_file f(d.file("size.safetensors")); }, {"size.safetensors", "'w'", "do not match shape"});
+
+    write_safetensors(d.file("f64.safetensors"), {{"w", raw_tensor{dtype::f64, {1}, std::string(8, '\0')}}}, {});
+    safetensors_file f(d.file("f64.safetensors"));
+    expect_error([&] { f.f32("w"); }, {"f64.safetensors", "'w'", "dtype F64, expected F32"});
+}

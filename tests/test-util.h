@@ -1,0 +1,82 @@
+#pragma once
+#include "engine/safetensors.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace mdmp::test {
+
+inline std::string fixture(const std::string & name) { return std::string(MDMP_FIXTURES_DIR) + "/" + name; }
+
+inline float max_abs_diff(const float * a, const float * b, size_t n) {
+    float m = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const float d = std::fabs(a[i] - b[i]);
+        if (!(d <= m)) m = d; // NaN propagates as a failure
+    }
+    return m;
+}
+
+inline float max_abs(const float * a, size_t n) {
+    float m = 0;
+    for (size_t i = 0; i < n; ++i) m = std::max(m, std::fabs(a[i]));
+    return m;
+}
+
+// A scratch directory removed at the end of the test.
+struct temp_dir {
+    std::filesystem::path path;
+    temp_dir() {
+        char tmpl[] = "/tmp/mdmp-test-XXXXXX";
+        path = mkdtemp(tmpl);
+    }
+    ~temp_dir() { std::filesystem::remove_all(path); }
+    std::string file(const std::string & name) const { return (path / name).string(); }
+};
+
+inline void write_bytes(const std::string & path, const std::string & bytes) {
+    std::ofstream f(path, std::ios::binary | std::ios::trunc);
+    f.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+inline std::string read_bytes(const std::string & path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+}
+
+} // namespace mdmp::test
+
+#include <map>
+
+namespace mdmp::test {
+
+using raw_tensor = tensor_blob;
+
+inline std::map<std::string, raw_tensor> read_raw(const safetensors_file & f) {
+    std::map<std::string, raw_tensor> out;
+    for (const auto & [name, t] : f.tensors()) out[name] = raw_tensor{t.type, t.shape, std::string(static_cast<const char *>(t.data), t.nbytes)};
+    return out;
+}
+
+inline raw_tensor f32_tensor(const std::vector<int64_t> & shape, const std::vector<float> & v) { return f32_blob(shape, v); }
+
+// Expects `fn` to throw mdmp::error whose message contains every fragment.
+template <typename Fn>
+void expect_error(Fn && fn, const std::vector<std::string> & fragments) {
+    try {
+        fn();
+        ADD_FAILURE() << "expected an error containing '" << fragments.front() << "'";
+    } catch (const std::exception & e) {
+        const std::string msg = e.what();
+        for (const auto & f : fragments) EXPECT_NE(msg.find(f), std::string::npos) << "message: " << msg << "\nmissing: " << f;
+        EXPECT_EQ(msg.find('\n'), std::string::npos) << "error must be one line: " << msg;
+    }
+}
+
+} // namespace mdmp::test
