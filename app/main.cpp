@@ -3,6 +3,8 @@
 #include "engine/gemm.h"
 #include "engine/model.h"
 #include "engine/npy.h"
+#include "engine/prediction.h"
+#include "engine/results.h"
 #include "engine/sampler.h"
 
 #include <chrono>
@@ -187,6 +189,107 @@ int cmd_sample(int argc, char ** argv) {
     return 0;
 }
 
+// Fails early (before minutes of sampling) when the output cannot be written.
+void check_writable(const std::string & path) {
+    const std::string probe = path + ".tmp-" + std::to_string(::getpid());
+    FILE * f = std::fopen(probe.c_str(), "wb");
+    if (!f) fail("%s: cannot write here: %s", path.c_str(), std::strerror(errno));
+    std::fclose(f);
+    std::remove(probe.c_str());
+}
+
+struct progress_bar {
+    bool enabled;
+    void show(int done, int total, int reps) const {
+        if (!enabled) return;
+        const int w = 30, n = done * w / total;
+        std::fprintf(stderr, "\rsampling [%.*s%*s] step %d/%d, %d repetition%s ", n, "##############################", w - n, "", done, total, reps,
+                     reps == 1 ? "" : "s");
+        if (done == total) std::fputc('\n', stderr);
+    }
+};
+
+int cmd_predict(int argc, char ** argv) {
+    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising"});
+    std::string input = a.get("input");
+    if (input.empty() && a.pos.size() == 1) input = a.pos[0];
+    const std::string model_path = a.get("model"), out_path = a.get("out", "results.npz");
+    if (model_path.empty() || input.empty())
+        fail("usage: mdmp predict --model M.safetensors INPUT.npy [--out results.npz] [--text T] [--text-embed E.npy] [--reps 10] "
+             "[--guidance G] [--seed S] [--noise N.npy] [--prefix P] [--keep-steps] [--no-denoising] [--threads N]");
+    mdmp_model m = load_model(model_path);
+    const model_config & c = m.config;
+    const int F = c.n_feats;
+
+    const std::string ext = std::filesystem::path(input).extension().string();
+    if (ext != ".npy") fail("%s: unknown input type '%s' (this build reads .npy: [T, %d] features or [T, 22, 3] positions)", input.c_str(), ext.c_str(), F);
+    npy_array mo = read_npy(input);
+    prediction_request req;
+    if (mo.shape.size() == 2 && mo.shape[1] == F) {
+        req.motion = mo.data;
+        req.motion_frames = int(mo.shape[0]);
+    } else if (mo.shape.size() == 3 && mo.shape[1] == 22 && mo.shape[2] == 3) {
+        if (c.representation != "xyz")
+            fail("%s: joint positions [T, 22, 3] need conversion to HumanML3D features for this %s model; convert them first (feature extraction "
+                 "is not in this build yet) or pass [T, %d] features",
+                 input.c_str(), c.representation.c_str(), F);
+        req.motion = mo.data;
+        req.motion_frames = int(mo.shape[0]);
+    } else {
+        fail("%s: motion has shape %s, expected [T, %d] features or [T, 22, 3] positions", input.c_str(), shape_str(mo.shape).c_str(), F);
+    }
+    req.input_name = input;
+    req.prefix_frames = int(parse_int(a, "prefix", c.prefix_frames));
+    req.reps = int(parse_int(a, "reps", 10));
+    if (req.reps < 1 || req.reps > 1000) fail("option --reps: %d outside [1, 1000]", req.reps);
+    req.guidance = float(parse_float(a, "guidance", c.guidance));
+    req.seed = uint64_t(parse_int(a, "seed", 10));
+    req.noise_file = a.get("noise");
+    req.keep_steps = a.has("keep-steps");
+    req.denoising_fluctuation = !a.has("no-denoising");
+    req.text = a.get("text");
+    if (a.has("text-embed")) {
+        npy_array te = read_npy(a.get("text-embed"));
+        if (te.numel() != c.text_embed_dim)
+            fail("%s: text embedding has %lld values, the model takes %d", a.get("text-embed").c_str(), (long long) te.numel(), c.text_embed_dim);
+        req.text_embed = te.data;
+    }
+    if (!req.text.empty() && req.text_embed.empty()) {
+        if (!c.text_cond) std::fprintf(stderr, "note: the model has no text conditioning; the text is only stored with the results\n");
+        else if (c.text_always_masked) std::fprintf(stderr, "note: this model ignores text (upstream MDMP masks it at every step); the text is stored with the results\n");
+        else std::fprintf(stderr, "note: no '%s' text encoder in this build; predicting without text (give --text-embed)\n", c.text_encoder.c_str());
+    }
+    check_writable(out_path);
+
+    const std::string note = guidance_note(c, req.guidance, !req.text_embed.empty());
+    if (!note.empty()) std::fprintf(stderr, "note: %s\n", note.c_str());
+
+    thread_pool pool(int(parse_int(a, "threads", 0)));
+    const progress_bar bar{!a.has("quiet") && isatty(2)};
+    prediction_callbacks cb;
+    cb.on_step = [&](const prediction_progress & p) {
+        bar.show(p.step + 1, p.steps, p.reps);
+        return true;
+    };
+    const auto t0 = std::chrono::steady_clock::now();
+    prediction_results r = run_prediction(m, pool, req, cb);
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    write_results(out_path, r);
+
+    std::printf("predicted %d repetition%s of %d frames (%.1f s, prediction from frame %d) in %.1f s -> %s\n", r.reps, r.reps == 1 ? "" : "s",
+                r.frames, r.frames / double(r.fps), r.prefix_frames, secs, out_path.c_str());
+    if (!r.mpjpe_mm.empty()) {
+        std::printf("\nMPJPE against the input's continuation (mean over %d repetitions, 22 joints)\n  horizon", r.reps);
+        for (float h : r.mpjpe_horizons_s) std::printf(" %6.1fs", double(h));
+        std::printf("\n  mm     ");
+        for (float e : r.mpjpe_mm) std::printf(" %7.1f", double(e));
+        std::printf("\n");
+    } else if (r.gt_frames <= r.prefix_frames) {
+        std::printf("no ground truth after the prefix: no MPJPE\n");
+    }
+    return 0;
+}
+
 int cmd_help(int, char **);
 
 struct command {
@@ -197,7 +300,8 @@ struct command {
 
 const command commands[] = {
     {"info", "describe a model file", cmd_info},
-    {"sample", "run the diffusion sampler on a feature-vector motion (.npy)", cmd_sample},
+    {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict},
+    {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample},
     {"help", "list the commands", cmd_help},
 };
 

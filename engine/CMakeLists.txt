@@ -11,6 +11,14 @@ add_library(mdmp_engine STATIC
   schedule.cpp
   noise.cpp
   sampler.cpp
+  humanml.cpp
+  uncertainty.cpp
+  metrics.cpp
+  npz.cpp
+  results.cpp
+  sha256.cpp
+  prediction.cpp
+  engine-thread.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mdmp_engine

@@ -39,6 +39,7 @@ mdmp_model load_model(const std::string & path) {
     mdmp_model m;
     m.path = path;
     m.config = parse_model_config(c->second, path);
+    m.config_text = c->second;
     const model_config & k = m.config;
     const int64_t F = k.n_feats, N = k.n_frames, D = k.latent_dim, Fo = k.out_feats(), FF = k.ff_size;
 

@@ -24,6 +24,7 @@ struct mdmp_layer {
 struct mdmp_model {
     model_config config;
     std::string path;
+    std::string config_text; // the mdmp.config JSON as stored (hashed into results files)
 
     fspan input_w;        // input_process.poseEmbedding.weight  GCN [F, D], linear [D, F]
     fspan input_att;      // input_process.poseEmbedding.att     [N, N] (GCN)

@@ -23,8 +23,7 @@ sampler::sampler(const mdmp_model & model, thread_pool & pool, int max_reps)
 
 int sampler::passes(float guidance, bool has_text) const { return model_.config.guidance_active(guidance) && has_text ? 2 : 1; }
 
-std::string sampler::guidance_note(float guidance, bool has_text) const {
-    const model_config & c = model_.config;
+std::string guidance_note(const model_config & c, float guidance, bool has_text) {
     if (guidance == 1.0f) return {};
     if (!c.text_cond) return "guidance has no effect: the model has no text conditioning; one forward per step";
     if (c.text_always_masked)

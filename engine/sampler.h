@@ -49,6 +49,9 @@ struct sample_cancelled : std::runtime_error {
     sample_cancelled() : std::runtime_error("sampling cancelled") {}
 };
 
+// A one-line note when guidance cannot change the result (upstream text masking, no text, no text conditioning).
+std::string guidance_note(const model_config & c, float guidance, bool has_text);
+
 class sampler {
 public:
     sampler(const mdmp_model & model, thread_pool & pool, int max_reps);
@@ -56,8 +59,7 @@ public:
     const diffusion_schedule & schedule() const { return sched_; }
     // Forward passes per step for this guidance scale and whether a text is given.
     int passes(float guidance, bool has_text) const;
-    // A one-line note when guidance cannot change the result (upstream text masking, no text, scale 1).
-    std::string guidance_note(float guidance, bool has_text) const;
+    std::string guidance_note(float guidance, bool has_text) const { return mdmp::guidance_note(model_.config, guidance, has_text); }
 
     sample_result run(const sample_request & req);
 

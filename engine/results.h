@@ -1,0 +1,41 @@
+// A prediction and its uncertainty as stored in results.npz (docs/results-format.md).
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace mdmp {
+
+inline constexpr int results_format_version = 1;
+
+struct prediction_results {
+    int reps = 0, frames = 0, feats = 0; // R, N, F
+    int pred_frames = 0;                 // meaningful frames (N unless imported)
+    int prefix_frames = 0;
+    float fps = 20.0f;
+    std::string text;
+    int64_t seed = -1;
+    float guidance = 1.0f;
+    std::string model_name, model_file, config_hash, representation, noise_kind, input;
+
+    std::vector<float> pred_xyz;      // [R, N, 22, 3]
+    std::vector<float> pred_features; // [R, N, F]
+    int gt_frames = 0;                // G (0: no ground truth)
+    std::vector<float> gt_xyz;        // [G, 22, 3]
+    std::vector<float> gt_features;   // [G, F]
+    std::vector<float> unc_md_xyz;    // [N, 22, 3]
+    std::vector<float> unc_md;        // [N, 22]
+    std::vector<float> unc_denoising; // [R, N, 22]
+    std::vector<float> unc_predicted_variance; // [R, N, 22]
+    std::vector<float> mpjpe_horizons_s, mpjpe_mm;
+    int steps = 0;                    // T when steps_x0_xyz is kept
+    std::vector<float> steps_x0_xyz;  // [T, R, N, 22, 3]
+
+    std::string meta_json() const;
+};
+
+void write_results(const std::string & path, const prediction_results & r);
+// Reads and checks a results file; throws naming the file and the array.
+prediction_results read_results(const std::string & path);
+
+} // namespace mdmp
