@@ -1,6 +1,7 @@
 // mdmp: command-line front end. Subcommands are plain functions in a table, as in ninja's tools.
 #include "engine/error.h"
 #include "engine/gemm.h"
+#include "engine/humanml-features.h"
 #include "engine/model.h"
 #include "engine/npy.h"
 #include "engine/prediction.h"
@@ -229,12 +230,22 @@ int cmd_predict(int argc, char ** argv) {
         req.motion = mo.data;
         req.motion_frames = int(mo.shape[0]);
     } else if (mo.shape.size() == 3 && mo.shape[1] == 22 && mo.shape[2] == 3) {
-        if (c.representation != "xyz")
-            fail("%s: joint positions [T, 22, 3] need conversion to HumanML3D features for this %s model; convert them first (feature extraction "
-                 "is not in this build yet) or pass [T, %d] features",
-                 input.c_str(), c.representation.c_str(), F);
-        req.motion = mo.data;
-        req.motion_frames = int(mo.shape[0]);
+        if (c.representation == "hml_vec") {
+            // Positions -> HumanML3D features (floor, origin, facing +Z; one frame fewer).
+            humanml::extracted_features e;
+            try {
+                e = humanml::features_from_positions(mo.data, int(mo.shape[0]));
+            } catch (const std::exception & ex) {
+                fail("%s: %s", input.c_str(), ex.what());
+            }
+            req.motion = std::move(e.features);
+            req.motion_frames = e.frames;
+            std::fprintf(stderr, "note: %s: converted %lld frames of joint positions to %d frames of HumanML3D features\n", input.c_str(),
+                         (long long) mo.shape[0], e.frames);
+        } else {
+            req.motion = mo.data;
+            req.motion_frames = int(mo.shape[0]);
+        }
     } else {
         fail("%s: motion has shape %s, expected [T, %d] features or [T, 22, 3] positions", input.c_str(), shape_str(mo.shape).c_str(), F);
     }

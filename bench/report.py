@@ -9,7 +9,9 @@ tor = json.load(open(d + "/torch.json"))
 
 
 def e(name):
-    b = eng[name]
+    # Google Benchmark inserts "iterations:N/" into fixed-iteration names.
+    key = name if name in eng else name.replace("/real_time", "/iterations:1/real_time")
+    b = eng[key]
     scale = {"ms": 1e-3, "s": 1.0, "us": 1e-6, "ns": 1e-9}[b["time_unit"]]
     return b["real_time"] * scale, b.get("GFLOP/s", 0) / 1e9
 

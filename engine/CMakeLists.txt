@@ -12,6 +12,7 @@ add_library(mdmp_engine STATIC
   noise.cpp
   sampler.cpp
   humanml.cpp
+  humanml-features.cpp
   uncertainty.cpp
   metrics.cpp
   npz.cpp

@@ -11,11 +11,19 @@ add_executable(mdmp_tests
   test-forward.cpp
   test-sampler.cpp
   test-fullsize.cpp
+  test-npz.cpp
+  test-uncertainty.cpp
+  test-engine-thread.cpp
+  test-prediction.cpp
+  test-cli.cpp
+  test-humanml-features.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE
   MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
-  MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize")
+  MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize"
+  MDMP_BINARY="$<TARGET_FILE:mdmp>")
+add_dependencies(mdmp_tests mdmp)
 gtest_discover_tests(mdmp_tests
   TEST_FILTER "-FullSize*"
   DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,22 @@
+// HumanML3D feature extraction from 22 joint positions (reference §5.5, HumanML3D's process_file).
+#pragma once
+#include <span>
+#include <vector>
+
+namespace mdmp::humanml {
+
+struct extraction_options {
+    double feet_threshold = 0.002; // squared displacement per frame below which a foot is in contact
+    double smooth_sigma = 20.0;    // Gaussian smoothing (frames) of the facing direction; 0 = off
+};
+
+struct extracted_features {
+    int frames = 0;               // T − 1
+    std::vector<float> features;  // [T − 1, 263]
+    std::vector<float> canonical; // [T, 22, 3] positions on the floor, first root at the origin, first frame facing +Z
+};
+
+// positions: [T, 22, 3] metres, Y up, T ≥ 2. Bone lengths are the input's own.
+extracted_features features_from_positions(std::span<const float> positions, int frames, const extraction_options & opt = {});
+
+} // namespace mdmp::humanml

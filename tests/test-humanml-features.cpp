@@ -1,0 +1,76 @@
+#include "engine/humanml-features.h"
+#include "engine/humanml.h"
+#include "test-util.h"
+
+#include <cmath>
+
+using namespace mdmp;
+using namespace mdmp::test;
+
+namespace {
+
+// A plausible skeleton motion with constant bone lengths: smooth rotations through forward kinematics.
+std::vector<float> synthetic_motion(int T) {
+    std::vector<float> f(size_t(T) * 263, 0.0f);
+    for (int t = 0; t < T; ++t) {
+        float * r = f.data() + size_t(t) * 263;
+        r[0] = 0.01f;                        // turning slowly
+        r[1] = 0.002f * std::sin(0.2f * t);  // sway
+        r[2] = 0.05f;                        // walking forward
+        r[3] = 0.93f + 0.02f * std::sin(0.6f * t);
+        for (int j = 1; j < 22; ++j) {
+            const float a = 0.3f * std::sin(0.3f * t + j), b = 0.2f * std::cos(0.25f * t + 2 * j);
+            // Rotation about x by a, then about z by b: first two columns.
+            const float ca = std::cos(a), sa = std::sin(a), cb = std::cos(b), sb = std::sin(b);
+            const float m[3][3] = {{cb, -sb * ca, sb * sa}, {sb, cb * ca, -cb * sa}, {0, sa, ca}};
+            float * c6 = r + 67 + 6 * (j - 1);
+            c6[0] = m[0][0], c6[1] = m[1][0], c6[2] = m[2][0], c6[3] = m[0][1], c6[4] = m[1][1], c6[5] = m[2][1];
+        }
+    }
+    std::array<std::array<float, 3>, 22> off{};
+    const float len[22] = {0, .11f, .11f, .12f, .38f, .38f, .14f, .40f, .40f, .06f, .14f, .14f, .21f, .08f, .08f, .09f, .12f, .12f, .26f, .26f, .25f, .25f};
+    for (int j = 0; j < 22; ++j)
+        for (int c = 0; c < 3; ++c) off[size_t(j)][size_t(c)] = skeleton::raw_offsets[size_t(j)][size_t(c)] * len[j];
+    return humanml::recover_from_rot(f, T, off);
+}
+
+} // namespace
+
+TEST(FeatureExtraction, RoundTripThroughRecovery) {
+    const int T = 60;
+    std::vector<float> xyz = synthetic_motion(T);
+    // Move it somewhere else in the world and turn it, so canonicalisation has work to do.
+    for (size_t i = 0; i < xyz.size(); i += 3) {
+        const float x = xyz[i], z = xyz[i + 2];
+        xyz[i] = 0.6f * x - 0.8f * z + 3.0f;
+        xyz[i + 1] += 0.25f;
+        xyz[i + 2] = 0.8f * x + 0.6f * z - 1.5f;
+    }
+    humanml::extracted_features e = humanml::features_from_positions(xyz, T);
+    ASSERT_EQ(e.frames, T - 1);
+    // Canonical: on the floor, first root at the origin.
+    float min_y = 1e9f;
+    for (size_t i = 1; i < e.canonical.size(); i += 3) min_y = std::min(min_y, e.canonical[i]);
+    EXPECT_NEAR(min_y, 0.0f, 1e-6);
+    EXPECT_NEAR(e.canonical[0], 0.0f, 1e-6);
+    EXPECT_NEAR(e.canonical[2], 0.0f, 1e-6);
+    auto ric = humanml::recover_from_ric(e.features, e.frames);
+    EXPECT_LE(max_abs_diff(ric.data(), e.canonical.data(), ric.size()), 1e-4f);
+    auto off = humanml::offsets_from_positions(e.canonical, T);
+    auto rot = humanml::recover_from_rot(e.features, e.frames, off);
+    EXPECT_LE(max_abs_diff(rot.data(), e.canonical.data(), rot.size()), 0.01f);
+    // Foot contacts are binary and the 263 features finite.
+    for (int t = 0; t < e.frames; ++t)
+        for (int k = 259; k < 263; ++k) {
+            const float c = e.features[size_t(t) * 263 + k];
+            EXPECT_TRUE(c == 0.0f || c == 1.0f);
+        }
+}
+
+TEST(FeatureExtraction, BadInput) {
+    std::vector<float> one(66, 0.0f);
+    expect_error([&] { humanml::features_from_positions(one, 1); }, {"at least 2 frames"});
+    std::vector<float> two(132, 0.1f);
+    two[70] = std::nanf("");
+    expect_error([&] { humanml::features_from_positions(two, 2); }, {"NaN", "frame 1", "joint 1"});
+}

@@ -1,0 +1,75 @@
+#include "engine/npz.h"
+#include "engine/results.h"
+#include "test-util.h"
+
+using namespace mdmp;
+using namespace mdmp::test;
+
+TEST(Npz, RoundTripArraysScalarsAndUnicode) {
+    temp_dir d;
+    npz_writer w;
+    w.add_f32("a", {2, 3}, {1, 2, 3, 4, 5, 6});
+    w.add_i64("n", -42);
+    w.add_f32_scalar("s", 2.5f);
+    w.add_string("t", "walk → turn, ünïcode");
+    w.add_string("empty", "");
+    w.write(d.file("x.npz"));
+    npz_file z(d.file("x.npz"));
+    EXPECT_EQ(z.f32("a", {2, 3}), (std::vector<float>{1, 2, 3, 4, 5, 6}));
+    EXPECT_EQ(z.i64("n"), -42);
+    EXPECT_EQ(z.scalar("s"), 2.5f);
+    EXPECT_EQ(z.string("t"), "walk → turn, ünïcode");
+    EXPECT_EQ(z.string("empty"), "");
+    expect_error([&] { z.f32("a", {3, 2}); }, {"x.npz", "'a'", "expected [3, 2]"});
+    expect_error([&] { z.raw("zz"); }, {"x.npz", "missing array 'zz'"});
+}
+
+TEST(Npz, DamagedArchivesAreRefused) {
+    temp_dir d;
+    npz_writer w;
+    w.add_f32("a", {4}, {1, 2, 3, 4});
+    w.write(d.file("x.npz"));
+    const std::string good = read_bytes(d.file("x.npz"));
+    write_bytes(d.file("cut.npz"), good.substr(0, good.size() - 30));
+    expect_error([&] { npz_file z(d.file("cut.npz")); }, {"cut.npz"});
+    write_bytes(d.file("junk.npz"), std::string(100, 'x'));
+    expect_error([&] { npz_file z(d.file("junk.npz")); }, {"junk.npz", "not an .npz"});
+    expect_error([&] { npz_file z(d.file("none.npz")); }, {"none.npz", "cannot open"});
+}
+
+TEST(Results, RoundTripKeepsEveryField) {
+    temp_dir d;
+    prediction_results r;
+    r.reps = 2, r.frames = 5, r.feats = 4, r.pred_frames = 5, r.prefix_frames = 2, r.fps = 20, r.text = "a person jumps", r.seed = 7, r.guidance = 2.5f;
+    r.model_name = "m", r.config_hash = "abc", r.representation = "hml_vec", r.noise_kind = "seeded";
+    for (int i = 0; i < 2 * 5 * 22 * 3; ++i) r.pred_xyz.push_back(float(i) * 0.01f);
+    r.pred_features.assign(2 * 5 * 4, 0.5f);
+    r.gt_frames = 4;
+    r.gt_xyz.assign(4 * 22 * 3, 0.25f);
+    r.gt_features.assign(4 * 4, 1.0f);
+    r.unc_md_xyz.assign(5 * 22 * 3, 0.1f);
+    r.unc_md.assign(5 * 22, 0.1f);
+    r.unc_denoising.assign(2 * 5 * 22, 0.2f);
+    r.mpjpe_horizons_s = {0.5f};
+    r.mpjpe_mm = {12.5f};
+    write_results(d.file("r.npz"), r);
+    prediction_results b = read_results(d.file("r.npz"));
+    EXPECT_EQ(b.reps, 2);
+    EXPECT_EQ(b.frames, 5);
+    EXPECT_EQ(b.pred_xyz, r.pred_xyz);
+    EXPECT_EQ(b.pred_features, r.pred_features);
+    EXPECT_EQ(b.gt_xyz, r.gt_xyz);
+    EXPECT_EQ(b.gt_features, r.gt_features);
+    EXPECT_EQ(b.unc_md, r.unc_md);
+    EXPECT_EQ(b.unc_denoising, r.unc_denoising);
+    EXPECT_TRUE(b.unc_predicted_variance.empty());
+    EXPECT_EQ(b.mpjpe_mm, r.mpjpe_mm);
+    EXPECT_EQ(b.text, "a person jumps");
+    EXPECT_EQ(b.seed, 7);
+    EXPECT_EQ(b.prefix_frames, 2);
+    EXPECT_EQ(b.config_hash, "abc");
+    // No temporary file left behind.
+    int files = 0;
+    for (auto & e : std::filesystem::directory_iterator(d.path)) files += e.is_regular_file();
+    EXPECT_EQ(files, 1);
+}

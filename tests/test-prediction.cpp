@@ -1,0 +1,102 @@
+// mdmp's prediction pipeline against the PyTorch/numpy reference (tools/reference/make_humanml_fixtures.py).
+#include "engine/humanml.h"
+#include "engine/npy.h"
+#include "engine/prediction.h"
+#include "test-util.h"
+
+#include <cmath>
+
+using namespace mdmp;
+using namespace mdmp::test;
+
+TEST(HumanML, RecoverFromRicMatchesReference) {
+    safetensors_file g(fixture("humanml.golden.safetensors"));
+    auto f = g.f32("features");
+    const int T = int(g.get("features").shape[0]);
+    auto xyz = humanml::recover_from_ric(f, T);
+    auto ref = g.f32("ric_xyz");
+    EXPECT_LE(max_abs_diff(xyz.data(), ref.data(), ref.size()), 1e-5f);
+    // The round trip of the reference's feature extraction: the canonicalised input comes back.
+    auto canon = g.f32("canonical");
+    EXPECT_LE(max_abs_diff(xyz.data(), canon.data(), canon.size()), 1e-4f);
+    auto rf = g.f32("random_features");
+    const auto & s = g.get("random_features").shape;
+    auto rref = g.f32("random_ric_xyz");
+    for (int64_t b = 0; b < s[0]; ++b) {
+        auto x = humanml::recover_from_ric({rf.data() + b * s[1] * 263, size_t(s[1] * 263)}, int(s[1]));
+        EXPECT_LE(max_abs_diff(x.data(), rref.data() + b * s[1] * 66, x.size()), 1e-5f) << "clip " << b;
+    }
+    // Frame 0 starts at the origin facing +Z; root height is feature 3.
+    EXPECT_EQ(xyz[0], 0.0f);
+    EXPECT_EQ(xyz[2], 0.0f);
+    EXPECT_EQ(xyz[1], f[3]);
+}
+
+TEST(HumanML, RecoverFromRotMatchesReference) {
+    safetensors_file g(fixture("humanml.golden.safetensors"));
+    auto f = g.f32("features");
+    const int T = int(g.get("features").shape[0]);
+    auto off = g.f32("rot_offsets", {22, 3});
+    std::array<std::array<float, 3>, 22> o{};
+    for (int j = 0; j < 22; ++j)
+        for (int c = 0; c < 3; ++c) o[size_t(j)][size_t(c)] = off[size_t(j * 3 + c)];
+    auto xyz = humanml::recover_from_rot(f, T, o);
+    auto ref = g.f32("rot_xyz");
+    EXPECT_LE(max_abs_diff(xyz.data(), ref.data(), ref.size()), 1e-4f);
+    auto canon = g.f32("canonical");
+    EXPECT_LE(max_abs_diff(xyz.data(), canon.data(), canon.size()), 0.01f); // within 1 cm
+}
+
+TEST(HumanML, JointMapAndModeDivergenceMatchReference) {
+    safetensors_file g(fixture("humanml.golden.safetensors"));
+    auto in = g.f32("joint_map_in");
+    auto out = humanml::features_to_joints(in, int(g.get("joint_map_in").shape[0]));
+    auto ref = g.f32("joint_map_out");
+    EXPECT_LE(max_abs_diff(out.data(), ref.data(), ref.size()), 1e-4f);
+}
+
+TEST(Prediction, PipelineMatchesReference) {
+    mdmp_model m = load_model(fixture("tiny_hml.model.safetensors"));
+    safetensors_file g(fixture("tiny_hml.golden.safetensors"));
+    const int R = 3, N = 196, F = 263, T = 50;
+    // Deterministic test noise, the formula of the golden file's metadata "noise_formula".
+    std::vector<float> noise(size_t(T + 1) * R * N * F);
+    for (int k = 0; k <= T; ++k)
+        for (int r = 0; r < R; ++r)
+            for (int f = 0; f < N; ++f)
+                for (int c = 0; c < F; ++c)
+                    noise[((size_t(k) * R + r) * N + f) * F + c] =
+                        float(std::sin(0.37 * (k + 1) + 1.3 * (r + 1) + 0.011 * f * (c + 1) + 0.5 * c) * 1.5);
+    temp_dir d;
+    write_npy(d.file("noise.npy"), {T + 1, R, N, F}, noise.data());
+    prediction_request req;
+    auto in = g.f32("input_features");
+    req.motion.assign(in.begin(), in.end());
+    req.motion_frames = int(g.get("input_features").shape[0]);
+    req.reps = R;
+    auto te = g.f32("text_embed");
+    req.text_embed.assign(te.begin(), te.end());
+    req.guidance = 2.5f;
+    req.noise_file = d.file("noise.npy");
+    thread_pool pool(2);
+    prediction_results r = run_prediction(m, pool, req);
+
+    auto cmp = [&](const char * name, const std::vector<float> & ours, float tol) {
+        auto ref = g.f32(name);
+        ASSERT_EQ(ref.size(), ours.size()) << name;
+        EXPECT_GT(max_abs(ref.data(), ref.size()), 0.0f) << name;
+        EXPECT_LE(max_abs_diff(ours.data(), ref.data(), ref.size()), tol) << name;
+    };
+    if (g.get("pred_features").shape[0] == R) cmp("pred_features", r.pred_features, 2e-3f);
+    cmp("pred_xyz", r.pred_xyz, 1e-3f);
+    cmp("gt_xyz", r.gt_xyz, 1e-5f);
+    cmp("unc_mode_divergence_xyz", r.unc_md_xyz, 1e-3f);
+    cmp("unc_mode_divergence", r.unc_md, 1e-3f);
+    cmp("unc_predicted_variance", r.unc_predicted_variance, 1e-3f);
+    cmp("mpjpe_mm", r.mpjpe_mm, 0.5f);
+    cmp("mpjpe_horizons_s", r.mpjpe_horizons_s, 1e-6f);
+    // Denoising fluctuations: variance of noisy intermediate samples, compared relatively.
+    auto dref = g.f32("unc_denoising");
+    ASSERT_EQ(dref.size(), r.unc_denoising.size());
+    for (size_t i = 0; i < dref.size(); ++i) ASSERT_NEAR(r.unc_denoising[i], dref[i], 1e-3f * std::max(1.0f, std::fabs(dref[i]))) << i;
+}
