@@ -1,7 +1,11 @@
 // mdmp: command-line front end. Subcommands are plain functions in a table, as in ninja's tools.
+#include "engine/atomic-file.h"
 #include "engine/error.h"
 #include "engine/gemm.h"
+#include "engine/bvh-export.h"
 #include "engine/humanml-features.h"
+#include "engine/humanml.h"
+#include "engine/retarget.h"
 #include "engine/model.h"
 #include "engine/npy.h"
 #include "engine/prediction.h"
@@ -78,25 +82,61 @@ double parse_float(const args & a, const std::string & k, double def) {
     return x;
 }
 
-// Writes through a temporary file in the same directory, renamed when complete.
-template <typename Fn>
-void write_atomically(const std::string & path, Fn && write) {
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-    try {
-        write(tmp);
-    } catch (...) {
-        std::remove(tmp.c_str());
-        throw;
+int info_results(const std::string & path) {
+    prediction_results r = read_results(path);
+    std::printf("results      %s\n", path.c_str());
+    std::printf("model        %s%s%s\n", r.model_name.empty() ? "?" : r.model_name.c_str(), r.model_file.empty() ? "" : "  ", r.model_file.c_str());
+    std::printf("predictions  %d repetition%s x %d frames at %g fps (%.1f s), observed prefix %d frames\n", r.reps, r.reps == 1 ? "" : "s", r.frames,
+                double(r.fps), r.frames / double(r.fps), r.prefix_frames);
+    std::printf("text         \"%s\"; guidance %g; noise %s%s\n", r.text.c_str(), double(r.guidance), r.noise_kind.c_str(),
+                r.seed >= 0 ? (" (seed " + std::to_string(r.seed) + ")").c_str() : "");
+    std::printf("ground truth %s\n", r.gt_frames ? (std::to_string(r.gt_frames) + " frames").c_str() : "none");
+    std::string unc;
+    if (!r.unc_md.empty()) unc += " mode_divergence";
+    if (!r.unc_denoising.empty()) unc += " denoising";
+    if (!r.unc_predicted_variance.empty()) unc += " predicted_variance";
+    std::printf("uncertainty %s\n", unc.empty() ? " none" : unc.c_str());
+    if (!r.mpjpe_mm.empty()) {
+        std::printf("MPJPE (mm)  ");
+        for (size_t i = 0; i < r.mpjpe_mm.size(); ++i) std::printf(" %.1fs: %.1f", double(r.mpjpe_horizons_s[i]), double(r.mpjpe_mm[i]));
+        std::printf("\n");
     }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        fail("%s: cannot rename the finished output into place: %s", path.c_str(), std::strerror(errno));
-    }
+    if (r.steps) std::printf("steps        x0 of all %d denoising steps kept\n", r.steps);
+    return 0;
 }
 
 int cmd_info(int argc, char ** argv) {
     args a = parse(argc, argv, 2, {});
-    if (a.pos.size() != 1) fail("usage: mdmp info MODEL.safetensors");
+    if (a.pos.size() != 1) fail("usage: mdmp info MODEL.safetensors | RESULTS.npz | MOTION.{bvh,npy}");
+    const std::string ext = std::filesystem::path(a.pos[0]).extension().string();
+    if (ext == ".npz") return info_results(a.pos[0]);
+    if (ext == ".bvh") {
+        bvh_motion m = read_bvh(a.pos[0]);
+        int real = 0;
+        for (const auto & j : m.joints) real += !j.end_site;
+        std::printf("motion       %s: BVH, %d joints (+%d end sites), %d channels\n", a.pos[0].c_str(), real, int(m.joints.size()) - real, m.channels);
+        std::printf("frames       %d at %.4g fps (%.2f s)\n", m.frames, m.fps(), m.frames / m.fps());
+        if (!m.warning.empty()) std::printf("note         %s\n", m.warning.c_str());
+        try {
+            const joint_map map = pick_joint_map(m, a.pos[0]);
+            retargeted r = retarget_bvh(m, map, 20.0, a.pos[0]);
+            float lo = 1e9f, hi = -1e9f;
+            for (int j = 0; j < 22; ++j) lo = std::min(lo, r.positions[size_t(j) * 3 + 1]), hi = std::max(hi, r.positions[size_t(j) * 3 + 1]);
+            std::printf("joint map    %s (x %.6g to metres); first frame %.2f m from feet to head joint\n", map.name.c_str(), r.scale_to_m, double(hi - lo));
+        } catch (const mdmp::error & e) {
+            std::printf("joint map    none built in fits (give --map to mdmp convert)\n");
+        }
+        return 0;
+    }
+    if (ext == ".npy") {
+        npy_array n = read_npy(a.pos[0]);
+        std::string kind = "array";
+        if (n.shape.size() == 3 && n.shape[1] == 22 && n.shape[2] == 3) kind = "22-joint positions";
+        else if (n.shape.size() == 2 && n.shape[1] == 263) kind = "HumanML3D features";
+        std::printf("motion       %s: %s %s (%s), %.2f s at 20 fps\n", a.pos[0].c_str(), kind.c_str(), shape_str(n.shape).c_str(), n.descr.c_str(),
+                    n.shape.empty() ? 0.0 : n.shape[0] / 20.0);
+        return 0;
+    }
     mdmp_model m = load_model(a.pos[0]);
     const model_config & c = m.config;
     std::printf("model        %s%s%s\n", a.pos[0].c_str(), c.name.empty() ? "" : "  ", c.name.c_str());
@@ -182,9 +222,9 @@ int cmd_sample(int argc, char ** argv) {
     // De-normalise into feature space.
     for (size_t i = 0; i < r.sample.size(); ++i) r.sample[i] = r.sample[i] * m.std[i % F] + m.mean[i % F];
     for (size_t i = 0; i < r.rec_x0.size(); ++i) r.rec_x0[i] = r.rec_x0[i] * m.std[i % F] + m.mean[i % F];
-    write_atomically(out_path, [&](const std::string & tmp) { write_npy(tmp, {reps, N, F}, r.sample.data()); });
+    write_file_atomically(out_path, encode_npy("<f4", {reps, N, F}, r.sample.data(), r.sample.size() * sizeof(float)));
     if (req.record_steps)
-        write_atomically(a.get("keep-steps"), [&](const std::string & tmp) { write_npy(tmp, {c.diffusion_steps, reps, N, F}, r.rec_x0.data()); });
+        write_file_atomically(a.get("keep-steps"), encode_npy("<f4", {c.diffusion_steps, reps, N, F}, r.rec_x0.data(), r.rec_x0.size() * sizeof(float)));
     std::fprintf(stderr, "sampled %d repetition%s x %d steps (%d forward%s per step) in %.2f s with %d threads -> %s\n", reps, reps == 1 ? "" : "s",
                  c.diffusion_steps, r.forwards_per_step, r.forwards_per_step == 1 ? "" : "s", secs, pool.size(), out_path.c_str());
     return 0;
@@ -199,6 +239,15 @@ void check_writable(const std::string & path) {
     std::remove(probe.c_str());
 }
 
+// A motion as 22-joint positions, whatever file it came from.
+struct motion_positions {
+    int frames = 0;
+    double fps = 20;
+    std::vector<float> xyz; // [frames, 22, 3]
+    std::string note;
+};
+motion_positions load_positions(const std::string & path, const args & a);
+
 struct progress_bar {
     bool enabled;
     void show(int done, int total, int reps) const {
@@ -211,7 +260,7 @@ struct progress_bar {
 };
 
 int cmd_predict(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising"});
+    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "gt"});
     std::string input = a.get("input");
     if (input.empty() && a.pos.size() == 1) input = a.pos[0];
     const std::string model_path = a.get("model"), out_path = a.get("out", "results.npz");
@@ -223,28 +272,26 @@ int cmd_predict(int argc, char ** argv) {
     const int F = c.n_feats;
 
     const std::string ext = std::filesystem::path(input).extension().string();
-    if (ext != ".npy") fail("%s: unknown input type '%s' (this build reads .npy: [T, %d] features or [T, 22, 3] positions)", input.c_str(), ext.c_str(), F);
-    npy_array mo = read_npy(input);
     prediction_request req;
-    if (mo.shape.size() == 2 && mo.shape[1] == F) {
+    npy_array mo;
+    if (ext == ".npy") mo = read_npy(input);
+    else if (ext != ".bvh") fail("%s: unknown input type '%s' (.npy features [T, %d] or positions [T, 22, 3], or .bvh)", input.c_str(), ext.c_str(), F);
+    if (ext == ".npy" && mo.shape.size() == 2 && mo.shape[1] == F) {
         req.motion = mo.data;
         req.motion_frames = int(mo.shape[0]);
-    } else if (mo.shape.size() == 3 && mo.shape[1] == 22 && mo.shape[2] == 3) {
+    } else if (ext == ".bvh" || (mo.shape.size() == 3 && mo.shape[1] == 22 && mo.shape[2] == 3)) {
+        motion_positions mp = load_positions(input, a);
+        if (!mp.note.empty()) std::fprintf(stderr, "note: %s\n", mp.note.c_str());
+        if (std::fabs(mp.fps - c.fps) > 1e-3) fail("%s: motion is at %g fps, the model expects %g", input.c_str(), mp.fps, double(c.fps));
         if (c.representation == "hml_vec") {
             // Positions -> HumanML3D features (floor, origin, facing +Z; one frame fewer).
-            humanml::extracted_features e;
-            try {
-                e = humanml::features_from_positions(mo.data, int(mo.shape[0]));
-            } catch (const std::exception & ex) {
-                fail("%s: %s", input.c_str(), ex.what());
-            }
+            humanml::extracted_features e = humanml::features_from_positions(mp.xyz, mp.frames);
             req.motion = std::move(e.features);
             req.motion_frames = e.frames;
-            std::fprintf(stderr, "note: %s: converted %lld frames of joint positions to %d frames of HumanML3D features\n", input.c_str(),
-                         (long long) mo.shape[0], e.frames);
+            std::fprintf(stderr, "note: %s: %d frames of joint positions -> %d frames of HumanML3D features\n", input.c_str(), mp.frames, e.frames);
         } else {
-            req.motion = mo.data;
-            req.motion_frames = int(mo.shape[0]);
+            req.motion = std::move(mp.xyz);
+            req.motion_frames = mp.frames;
         }
     } else {
         fail("%s: motion has shape %s, expected [T, %d] features or [T, 22, 3] positions", input.c_str(), shape_str(mo.shape).c_str(), F);
@@ -265,6 +312,7 @@ int cmd_predict(int argc, char ** argv) {
             fail("%s: text embedding has %lld values, the model takes %d", a.get("text-embed").c_str(), (long long) te.numel(), c.text_embed_dim);
         req.text_embed = te.data;
     }
+    check_prediction_request(m, req);
     if (!req.text.empty() && req.text_embed.empty()) {
         if (!c.text_cond) std::fprintf(stderr, "note: the model has no text conditioning; the text is only stored with the results\n");
         else if (c.text_always_masked) std::fprintf(stderr, "note: this model ignores text (upstream MDMP masks it at every step); the text is stored with the results\n");
@@ -301,6 +349,91 @@ int cmd_predict(int argc, char ** argv) {
     return 0;
 }
 
+
+motion_positions load_positions(const std::string & path, const args & a) {
+    const std::string ext = std::filesystem::path(path).extension().string();
+    motion_positions mp;
+    if (ext == ".bvh") {
+        bvh_motion m = read_bvh(path);
+        if (!m.warning.empty()) std::fprintf(stderr, "note: %s\n", m.warning.c_str());
+        const joint_map map = a.has("map") ? load_joint_map(a.get("map")) : pick_joint_map(m, path);
+        retargeted r = retarget_bvh(m, map, parse_float(a, "fps", 20.0), path);
+        mp.frames = r.frames;
+        mp.fps = r.fps;
+        mp.xyz = std::move(r.positions);
+        mp.note = format("%s: %d joints at %.4g fps -> 22 joints at %g fps with map '%s' (x %.6g to metres)", path.c_str(), int(m.joints.size()), m.fps(), r.fps,
+                         r.map_name.c_str(), r.scale_to_m);
+    } else if (ext == ".npy") {
+        npy_array n = read_npy(path);
+        if (n.shape.size() == 3 && n.shape[1] == 22 && n.shape[2] == 3) {
+            mp.frames = int(n.shape[0]);
+            mp.xyz = std::move(n.data);
+        } else if (n.shape.size() == 2 && n.shape[1] == humanml::n_feats) {
+            mp.frames = int(n.shape[0]);
+            mp.xyz = humanml::recover_from_ric(n.data, mp.frames);
+        } else {
+            fail("%s: shape %s is neither [T, 22, 3] positions nor [T, 263] features", path.c_str(), shape_str(n.shape).c_str());
+        }
+        mp.fps = parse_float(a, "fps", 20.0);
+    } else if (ext == ".npz") {
+        prediction_results r = read_results(path);
+        mp.fps = r.fps;
+        if (a.has("gt")) {
+            if (!r.gt_frames) fail("%s: the results hold no ground truth", path.c_str());
+            mp.frames = r.gt_frames;
+            mp.xyz = r.gt_xyz;
+        } else {
+            const int rep = int(parse_int(a, "rep", 0));
+            if (rep < 0 || rep >= r.reps) fail("option --rep: %d outside [0, %d)", rep, r.reps);
+            mp.frames = r.pred_frames;
+            mp.xyz.assign(r.pred_xyz.begin() + size_t(rep) * r.frames * 66, r.pred_xyz.begin() + (size_t(rep) * r.frames + r.pred_frames) * 66);
+        }
+    } else {
+        fail("%s: unknown motion type '%s' (.bvh, .npy positions or features, .npz results)", path.c_str(), ext.c_str());
+    }
+    for (size_t i = 0; i < mp.xyz.size(); ++i)
+        if (!std::isfinite(mp.xyz[i])) fail("%s: NaN or Inf at frame %zu, joint %zu", path.c_str(), i / 66, (i / 3) % 22);
+    // Optional trimming, in seconds.
+    const double start = parse_float(a, "start", 0.0), dur = parse_float(a, "duration", 0.0);
+    if (start < 0 || dur < 0) fail("options --start and --duration must be >= 0");
+    const int f0 = int(std::lround(start * mp.fps));
+    if (f0 >= mp.frames) fail("%s: --start %g s is past the end (%.2f s)", path.c_str(), start, mp.frames / mp.fps);
+    const int f1 = dur > 0 ? std::min(mp.frames, f0 + int(std::lround(dur * mp.fps))) : mp.frames;
+    if (f0 > 0 || f1 < mp.frames) {
+        mp.xyz = std::vector<float>(mp.xyz.begin() + size_t(f0) * 66, mp.xyz.begin() + size_t(f1) * 66);
+        mp.frames = f1 - f0;
+    }
+    return mp;
+}
+
+int cmd_convert(int argc, char ** argv) {
+    args a = parse(argc, argv, 2, {"gt"});
+    if (a.pos.size() != 2)
+        fail("usage: mdmp convert IN.{bvh,npy,npz} OUT.{npy,bvh} [--to positions|features|bvh] [--fps 20] [--map MAP.json] [--start S] [--duration S] "
+             "[--rep R | --gt]");
+    const std::string in = a.pos[0], out = a.pos[1];
+    const std::string oext = std::filesystem::path(out).extension().string();
+    const std::string to = a.get("to", oext == ".bvh" ? "bvh" : "positions");
+    if (to != "positions" && to != "features" && to != "bvh") fail("option --to: '%s' is not positions, features or bvh", to.c_str());
+    if ((to == "bvh") != (oext == ".bvh") || (to != "bvh" && oext != ".npy"))
+        fail("%s: output type '%s' does not match --to %s (BVH goes to .bvh, positions and features to .npy)", out.c_str(), oext.c_str(), to.c_str());
+    motion_positions mp = load_positions(in, a);
+    if (!mp.note.empty()) std::fprintf(stderr, "%s\n", mp.note.c_str());
+    check_writable(out);
+    if (to == "positions") {
+        write_npy(out, {mp.frames, 22, 3}, mp.xyz.data());
+        std::printf("%s: %d frames of 22-joint positions at %g fps (metres, Y up)\n", out.c_str(), mp.frames, mp.fps);
+    } else if (to == "features") {
+        humanml::extracted_features e = humanml::features_from_positions(mp.xyz, mp.frames);
+        write_npy(out, {e.frames, humanml::n_feats}, e.features.data());
+        std::printf("%s: %d frames of HumanML3D features (263) at %g fps\n", out.c_str(), e.frames, mp.fps);
+    } else {
+        write_bvh(out, bvh_from_positions(mp.xyz, mp.frames, mp.fps));
+        std::printf("%s: %d frames of the 22-joint SMPL skeleton at %g fps (metres, Y up)\n", out.c_str(), mp.frames, mp.fps);
+    }
+    return 0;
+}
+
 int cmd_help(int, char **);
 
 struct command {
@@ -310,7 +443,8 @@ struct command {
 };
 
 const command commands[] = {
-    {"info", "describe a model file", cmd_info},
+    {"info", "describe a model, results or motion file", cmd_info},
+    {"convert", "convert motion between BVH, joint positions and HumanML3D features", cmd_convert},
     {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict},
     {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample},
     {"help", "list the commands", cmd_help},

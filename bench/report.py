@@ -42,3 +42,7 @@ try:
           % (open(d + "/cli.time").read().strip(), open(d + "/torch-cli.time").read().strip()))
 except OSError:
     pass
+try:
+    print("mdmp predict, full size, 10 repetitions, all three uncertainty indices: %s" % open(d + "/predict.time").read().strip())
+except OSError:
+    pass

@@ -36,4 +36,10 @@ torch_peer.time_sample(m, c, 10, "concat")
 PY
 cat "$dir/torch-cli.time"
 
+echo "== mdmp predict, full size, 10 repetitions (text-masked model: one pass per step)"
+"$py" -c "import numpy as np; np.save('$dir/input.npy', np.full((120, 263), 0.05, np.float32))"
+/usr/bin/time -f "%e s %M KB" -o "$dir/predict.time" "$build/app/mdmp" predict --model "$dir/full-lv.model.safetensors" \
+  "$dir/input.npy" --reps 10 --out "$dir/results.npz" --quiet
+cat "$dir/predict.time"
+
 "$py" "$root/bench/report.py" "$dir"

@@ -1,5 +1,6 @@
 add_library(mdmp_engine STATIC
   error.cpp
+  atomic-file.cpp
   npy.cpp
   safetensors.cpp
   model-config.cpp
@@ -13,6 +14,8 @@ add_library(mdmp_engine STATIC
   sampler.cpp
   humanml.cpp
   humanml-features.cpp
+  bvh.cpp
+  bvh-export.cpp
   uncertainty.cpp
   metrics.cpp
   npz.cpp
@@ -26,4 +29,17 @@ target_link_libraries(mdmp_engine
   PUBLIC Threads::Threads
   PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json)
 # GCC 12 reports false maybe-uninitialized warnings inside its own AVX-512 intrinsics when Eigen inlines them.
-set_source_files_properties(kernels.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(kernels.cpp bvh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+
+# Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.
+file(GLOB MDMP_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/maps/*.json)
+set(MAPS_CPP "// Generated from assets/maps/*.json at configure time.\nnamespace mdmp {\nextern const char * const builtin_maps_json[] = {\n")
+foreach(f ${MDMP_MAP_FILES})
+  file(READ ${f} content)
+  string(APPEND MAPS_CPP "R\"mdmpmap(${content})mdmpmap\",\n")
+endforeach()
+list(LENGTH MDMP_MAP_FILES n_maps)
+string(APPEND MAPS_CPP "};\nextern const int builtin_maps_count = ${n_maps};\n}\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp.in "${MAPS_CPP}")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp COPYONLY)
+target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp retarget.cpp)

@@ -4,7 +4,9 @@
 #include "engine/model.h"
 #include "engine/thread-pool.h"
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <vector>
 
 namespace mdmp {
@@ -25,6 +27,22 @@ struct forward_trace {
     std::vector<std::vector<float>> layers; // per layer [B, N+1, D]
 };
 
+// 64-byte aligned storage: vectorised reductions peel by address, so fixed alignment keeps results
+// independent of where the heap happened to put a buffer.
+template <typename T>
+struct aligned64 {
+    using value_type = T;
+    aligned64() = default;
+    template <typename U> aligned64(const aligned64<U> &) {}
+    T * allocate(size_t n) {
+        void * p = ::operator new(n * sizeof(T), std::align_val_t(64));
+        return static_cast<T *>(p);
+    }
+    void deallocate(T * p, size_t) { ::operator delete(p, std::align_val_t(64)); }
+    bool operator==(const aligned64 &) const { return true; }
+};
+using fvec = std::vector<float, aligned64<float>>;
+
 struct forward_state {
     forward_state(const mdmp_model & model, int max_batch, thread_pool & pool);
 
@@ -32,17 +50,17 @@ struct forward_state {
     thread_pool & pool;
     int max_batch;
 
-    std::vector<float> x_in;    // [B, N, F]
-    std::vector<float> h;       // [B, S, D]
-    std::vector<float> qkv;     // [B, S, 3D]
-    std::vector<float> attn;    // [B, S, D]
-    std::vector<float> tmp;     // [B, S, D]
-    std::vector<float> ff;      // [B, S, ff]
-    std::vector<float> scores;  // [threads, S, S], rows of thread k at k·scores_stride
+    fvec x_in;    // [B, N, F]
+    fvec h;       // [B, S, D]
+    fvec qkv;     // [B, S, 3D]
+    fvec attn;    // [B, S, D]
+    fvec tmp;     // [B, S, D]
+    fvec ff;      // [B, S, ff]
+    fvec scores;  // [threads, S, S], rows of thread k at k·scores_stride
     size_t scores_stride = 0;
-    std::vector<float> support; // [B, S, max(D, Fo)]
-    std::vector<float> tok;     // [B, D]
-    std::vector<float> tok2;    // [B, D]
+    fvec support; // [B, S, max(D, Fo)]
+    fvec tok;     // [B, D]
+    fvec tok2;    // [B, D]
 };
 
 // out: [B, N, Fo]. No allocation unless a trace is requested.

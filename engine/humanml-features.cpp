@@ -102,6 +102,14 @@ extracted_features features_from_positions(std::span<const float> positions, int
     std::vector<q4> root(static_cast<size_t>(T));
     for (int t = 0; t < T; ++t) root[size_t(t)] = qbetween(normalized(fwd[size_t(t)]), z);
     root[0] = {1, 0, 0, 0};
+    // Keep the sign continuous (q and −q are the same rotation): the stored angular velocity is
+    // asin of the relative rotation's y, which is only the half-angle while w ≥ 0. Without this a
+    // turn through 180° would be recovered as a jump.
+    for (int t = 1; t < T; ++t) {
+        const q4 & a = root[size_t(t - 1)];
+        q4 & b = root[size_t(t)];
+        if (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0) b = {-b[0], -b[1], -b[2], -b[3]};
+    }
 
     // Inverse kinematics: each joint's local rotation takes its rest direction onto its bone.
     std::vector<std::array<q4, n_joints>> local(static_cast<size_t>(T));
@@ -112,7 +120,11 @@ extracted_features features_from_positions(std::span<const float> positions, int
             for (int i = 0; i + 1 < ch.n; ++i) {
                 const int a = ch.joints[size_t(i)], b = ch.joints[size_t(i + 1)];
                 const v3 u{raw_offsets[size_t(b)][0], raw_offsets[size_t(b)][1], raw_offsets[size_t(b)][2]};
-                const v3 v = normalized(sub(p[size_t(t)][size_t(b)], p[size_t(t)][size_t(a)]));
+                const v3 bone = sub(p[size_t(t)][size_t(b)], p[size_t(t)][size_t(a)]);
+                if (dot(bone, bone) < 1e-12)
+                    fail("feature extraction: joints %s and %s coincide at frame %d (a joint map that puts two joints on one point?)",
+                         names[size_t(a)], names[size_t(b)], t);
+                const v3 v = normalized(bone);
                 const q4 loc = qmul(qinv(R), qbetween(u, v));
                 local[size_t(t)][size_t(b)] = loc;
                 R = qmul(R, loc);

@@ -1,5 +1,6 @@
 #include "engine/npy.h"
 
+#include "engine/atomic-file.h"
 #include "engine/error.h"
 
 #include <cstring>
@@ -146,11 +147,7 @@ std::string encode_npy(const std::string & descr, const std::vector<int64_t> & s
 void write_npy(const std::string & path, const std::vector<int64_t> & shape, const float * data) {
     int64_t n = 1;
     for (int64_t d : shape) n *= d;
-    const std::string bytes = encode_npy("<f4", shape, data, size_t(n) * sizeof(float));
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    if (!f) fail("%s: cannot open for writing", path.c_str());
-    f.write(bytes.data(), std::streamsize(bytes.size()));
-    if (!f.flush()) fail("%s: write failed", path.c_str());
+    write_file_atomically(path, encode_npy("<f4", shape, data, size_t(n) * sizeof(float)));
 }
 
 } // namespace mdmp

@@ -1,5 +1,6 @@
 #include "engine/npz.h"
 
+#include "engine/atomic-file.h"
 #include "engine/error.h"
 #include "engine/safetensors.h"
 
@@ -119,21 +120,7 @@ void npz_writer::write(const std::string & path) const {
     put16(out, 0), put16(out, 0), put16(out, uint32_t(members_.size())), put16(out, uint32_t(members_.size()));
     put32(out, uint32_t(central.size())), put32(out, cd_offset), put16(out, 0);
 
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) fail("%s: cannot open for writing", path.c_str());
-        f.write(out.data(), std::streamsize(out.size()));
-        if (!f.flush()) {
-            f.close();
-            std::remove(tmp.c_str());
-            fail("%s: write failed (disk full?)", path.c_str());
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        fail("%s: cannot rename the finished file into place", path.c_str());
-    }
+    write_file_atomically(path, out);
 }
 
 npz_file::npz_file(const std::string & path) : path_(path) {

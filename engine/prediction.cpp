@@ -22,9 +22,9 @@ std::vector<float> features_to_xyz(const model_config & c, const float * f, int 
     return std::vector<float>(f, f + size_t(rows) * c.n_feats);
 }
 
-prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, const prediction_request & req, const prediction_callbacks & cb) {
+void check_prediction_request(const mdmp_model & model, const prediction_request & req) {
     const model_config & c = model.config;
-    const int N = c.n_frames, F = c.n_feats, R = req.reps, G = req.motion_frames, J = skeleton::n_joints;
+    const int N = c.n_frames, F = c.n_feats, R = req.reps, G = req.motion_frames;
     const int P = req.prefix_frames < 0 ? c.prefix_frames : req.prefix_frames;
     const std::string & where = req.input_name.empty() ? std::string("input motion") : req.input_name;
     if (R < 1) fail("--reps must be at least 1, got %d", R);
@@ -35,6 +35,14 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
         if (!std::isfinite(req.motion[i])) fail("%s: NaN or Inf at frame %zu, feature %zu", where.c_str(), i / size_t(F), i % size_t(F));
     if (!req.text_embed.empty() && int(req.text_embed.size()) != c.text_embed_dim)
         fail("text embedding has %zu values, the model takes %d", req.text_embed.size(), c.text_embed_dim);
+
+}
+
+prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, const prediction_request & req, const prediction_callbacks & cb) {
+    const model_config & c = model.config;
+    const int N = c.n_frames, F = c.n_feats, R = req.reps, G = req.motion_frames, J = skeleton::n_joints;
+    const int P = req.prefix_frames < 0 ? c.prefix_frames : req.prefix_frames;
+    check_prediction_request(model, req);
 
     // Normalise; frames past the input stay zero in normalised space (upstream padding).
     const int G_used = std::min(G, N);

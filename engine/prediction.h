@@ -40,6 +40,9 @@ struct prediction_callbacks {
 // Positions [n, 22, 3] from n rows of model features (hml_vec: recover_from_ric; xyz: the features themselves).
 std::vector<float> features_to_xyz(const model_config & c, const float * features, int rows);
 
+// Checks sizes, prefix length and values of a request; throws naming the input. run_prediction calls it too.
+void check_prediction_request(const mdmp_model & model, const prediction_request & req);
+
 prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, const prediction_request & req, const prediction_callbacks & cb = {});
 
 } // namespace mdmp

@@ -1,5 +1,6 @@
 #include "engine/safetensors.h"
 
+#include "engine/atomic-file.h"
 #include "engine/error.h"
 
 #include <nlohmann/json.hpp>
@@ -131,8 +132,12 @@ safetensors_file::safetensors_file(const std::string & path) : path_(path) {
             if (uint64_t(t.numel()) * dtype_size(t.type) != t.nbytes)
                 fail("%s: tensor '%s': %zu bytes do not match shape %s of %s", path.c_str(), key.c_str(), t.nbytes, t.shape_str().c_str(), dtype_name(t.type));
             t.data = bytes + data_begin + b;
-            if (reinterpret_cast<uintptr_t>(t.data) % dtype_size(t.type) != 0)
-                fail("%s: tensor '%s': data is not aligned to its element size", path.c_str(), key.c_str());
+            if (reinterpret_cast<uintptr_t>(t.data) % dtype_size(t.type) != 0) {
+                // The format does not promise alignment: keep an aligned copy of such tensors.
+                auto & copy = aligned_copies_.emplace_back((t.nbytes + 7) / 8);
+                std::memcpy(copy.data(), t.data, t.nbytes);
+                t.data = copy.data();
+            }
             tensors_.emplace(key, std::move(t));
         }
     } catch (...) {
@@ -159,6 +164,7 @@ safetensors_file & safetensors_file::operator=(safetensors_file && o) noexcept {
         size_ = o.size_;
         metadata_ = std::move(o.metadata_);
         tensors_ = std::move(o.tensors_);
+        aligned_copies_ = std::move(o.aligned_copies_);
         o.map_ = nullptr;
         o.size_ = 0;
     }
@@ -223,22 +229,10 @@ void write_safetensors(const std::string & path, const std::map<std::string, ten
     char len[8];
     const uint64_t n = js.size();
     for (int i = 0; i < 8; ++i) len[i] = char((n >> (8 * i)) & 0xff);
-    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
-    {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        if (!f) fail("%s: cannot open for writing", path.c_str());
-        f.write(len, 8);
-        f.write(js.data(), std::streamsize(js.size()));
-        for (const auto & [name, t] : tensors) f.write(t.bytes.data(), std::streamsize(t.bytes.size()));
-        if (!f.flush()) {
-            std::remove(tmp.c_str());
-            fail("%s: write failed", path.c_str());
-        }
-    }
-    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-        std::remove(tmp.c_str());
-        fail("%s: cannot rename the finished file into place", path.c_str());
-    }
+    std::string bytes(len, 8);
+    bytes += js;
+    for (const auto & [name, t] : tensors) bytes += t.bytes;
+    write_file_atomically(path, bytes);
 }
 
 } // namespace mdmp

@@ -1,6 +1,7 @@
 // Memory-mapped safetensors reader: tensors are views into the mapping, checked by name, dtype and shape.
 #pragma once
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <span>
 #include <string>
@@ -71,6 +72,7 @@ private:
     size_t size_ = 0;
     std::map<std::string, std::string> metadata_;
     std::map<std::string, tensor_view> tensors_;
+    std::deque<std::vector<uint64_t>> aligned_copies_; // for tensors stored unaligned
 };
 
 } // namespace mdmp

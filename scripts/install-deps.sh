@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libopenblas-dev libopenblas0-pthread nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-torch python3-numpy
+  assimp-testmodels
 )
 
 missing=()

@@ -23,16 +23,21 @@ Contents
 * synthetic_walk (a procedural test motion), formula_noise (the deterministic "noise" of the
   tiny_hml golden file) and predict (the reference prediction pipeline)
 
-Points where upstream behaviour is reproduced although it looks accidental (see docs/uncertainty.md
-and the docstring of features_from_positions):
+Feature extraction follows the upstream code where the reference document is silent; points where
+upstream behaviour is reproduced although it looks accidental (see features_from_positions):
 
 * IK facing: upstream's Skeleton.inverse_kinematics_np unpacks face_joint_indx = [2, 1, 17, 16]
   as ``l_hip, r_hip, sdr_r, sdr_l``, so the across vector of the *root rotation* is
   (joint1 - joint2) + (joint17 - joint16) (hip term reversed), while the initial "face +Z" step
-  uses (joint2 - joint1) + (joint17 - joint16). Default ik_across="upstream"; "fixed" available.
+  uses (joint2 - joint1) + (joint17 - joint16). Default ik_across_convention="upstream" (what
+  the HumanML3D data were made with); "fixed" uses the facing step's vector.
 * The forward direction is smoothed with scipy's gaussian_filter1d(sigma=20, mode='nearest').
-* The root rotation of frame 0 is not forced to the identity, so recover_from_ric returns the
-  canonicalised motion rotated by that rotation (the ``canonical`` output below).
+* The IK root rotation of frame 0 is forced to the identity (``root_quat[0] = [1, 0, 0, 0]`` in
+  MDM's / MDMP's data_loaders/humanml/common/skeleton.py; one copy of HumanML3D's
+  common/skeleton.py has that line commented out: option root0_identity=False). With it,
+  recover_from_ric and recover_from_rot reproduce the canonicalised positions; without it they
+  return them rotated by the first root rotation (see features_from_positions). Consequence:
+  feature 0 of frame 0 (rotation velocity) jumps to the smoothed facing of frame 1.
 """
 
 import math
@@ -393,12 +398,13 @@ def ik_across(joints, face_joint_idx=FACE_JOINT_INDX, convention="upstream"):
 
 
 def inverse_kinematics(joints, face_joint_idx=FACE_JOINT_INDX, smooth_forward=False,
-                       smooth_mode="nearest", across_convention="upstream", sigma=SMOOTH_SIGMA):
+                       smooth_mode="nearest", across_convention="upstream", sigma=SMOOTH_SIGMA,
+                       root0_identity=True):
     """Skeleton.inverse_kinematics_np: joints [T, 22, 3] -> local quaternions [T, 22, 4].
     Root (index 0) = qbetween(forward, +Z) with forward = normalize(cross(up, across)) (optionally
-    Gaussian-smoothed along time before normalising); for each chain R = root quaternion, then for
-    each bone: R_loc = qinv(R) (x) qbetween(raw_offset[child], normalize(child - parent)),
-    R = R (x) R_loc."""
+    Gaussian-smoothed along time before normalising), frame 0 set to the identity when
+    root0_identity; for each chain R = root quaternion, then for each bone:
+    R_loc = qinv(R) (x) qbetween(raw_offset[child], normalize(child - parent)), R = R (x) R_loc."""
     joints = np.asarray(joints, dtype=np.float64)
     T = joints.shape[0]
     across = _normalize(ik_across(joints, face_joint_idx, across_convention))
@@ -408,6 +414,8 @@ def inverse_kinematics(joints, face_joint_idx=FACE_JOINT_INDX, smooth_forward=Fa
     forward = _normalize(forward)
     target = np.repeat(np.array([[0.0, 0.0, 1.0]]), T, axis=0)
     root_quat = qbetween(forward, target)
+    if root0_identity:
+        root_quat[0] = np.array([1.0, 0.0, 0.0, 0.0])
     quat = np.zeros((T, N_JOINTS, 4))
     quat[:, 0] = root_quat
     for chain in KINEMATIC_CHAIN:
@@ -437,7 +445,7 @@ def forward_kinematics(quat, root_pos, offsets):
     return joints
 
 
-def uniform_skeleton(positions, target_offsets, across_convention="upstream"):
+def uniform_skeleton(positions, target_offsets, across_convention="upstream", root0_identity=True):
     """Upstream uniform_skeleton: retarget to ``target_offsets`` [22, 3] (raw direction x length):
     root trajectory scaled by the ratio of lower-leg lengths (joints 5 and 8), IK on the source
     (no smoothing), FK with the target offsets."""
@@ -449,7 +457,7 @@ def uniform_skeleton(positions, target_offsets, across_convention="upstream"):
     scale = tgt_leg / src_leg
     root = positions[:, 0] * scale
     quat = inverse_kinematics(positions, FACE_JOINT_INDX, smooth_forward=False,
-                              across_convention=across_convention)
+                              across_convention=across_convention, root0_identity=root0_identity)
     return forward_kinematics(quat, root, tgt)
 
 
@@ -472,7 +480,7 @@ def resample(positions, fps, target_fps=HML_FPS):
 def features_from_positions(positions, fps=HML_FPS, target_offsets=None,
                             feet_thre=FOOT_CONTACT_THRESHOLD, smooth_forward=True,
                             smooth_mode="nearest", ik_across_convention="upstream",
-                            return_all=False):
+                            root0_identity=True, return_all=False):
     """HumanML3D feature extraction (upstream process_file) in float64.
 
     positions [T, 22, 3] (metres, Y up; at ``fps``, linearly resampled to 20 fps if different)
@@ -485,7 +493,8 @@ def features_from_positions(positions, fps=HML_FPS, target_offsets=None,
     face_joint_indx [2, 1, 17, 16]); foot contacts (squared per-frame displacement of joints 7, 10
     (left) and 8, 11 (right) < feet_thre); inverse kinematics with smooth_forward (Gaussian filter
     sigma 20 on the forward direction, mode ``smooth_mode``; across convention
-    ``ik_across_convention``, see ik_across) -> local quaternions, root rotation r_rot [T, 4];
+    ``ik_across_convention``, see ik_across; r_rot[0] = identity when root0_identity) -> local
+    quaternions, root rotation r_rot [T, 4];
     cont6d; root angular velocity arcsin(y of r_rot[i+1] (x) qinv(r_rot[i])); root linear velocity
     qrot(r_rot[i+1], root[i+1] - root[i]) (x, z); root height; ric (get_rifke: joints minus root
     xz, rotated by r_rot); local velocities qrot(r_rot[i], global[i+1] - global[i]);
@@ -495,11 +504,13 @@ def features_from_positions(positions, fps=HML_FPS, target_offsets=None,
     With return_all a dict is returned: features [T-1, 263], global_positions [T, 22, 3] (after
     floor / origin / facing: upstream's "new ground truth positions"), root_quat [T, 4] (r_rot),
     local_quat [T, 22, 4], canonical [T-1, 22, 3] = qrot(r_rot[0], global_positions[:-1]):
-    what recover_from_ric(features) reproduces. (Upstream does not force r_rot[0] to the
-    identity: with smoothing, or with the upstream across convention on a twisted torso, the
-    IK's first-frame facing differs from the facing used to canonicalise, and the recovered
-    motion is the canonicalised one rotated by r_rot[0] about the vertical axis through the
-    origin.) Also offsets [22, 3] (bone offsets of the extracted skeleton, frame 0) and feet."""
+    what recover_from_ric(features) reproduces; equal to global_positions[:-1] with the default
+    root0_identity. (Without it, smoothing or the upstream across convention on a twisted torso
+    make the IK's first-frame facing differ from the facing used to canonicalise, and the
+    recovered motion is the canonicalised one rotated by r_rot[0] about the vertical axis through
+    the origin; recover_from_rot then rotates the bodies the other way, see
+    docs/uncertainty.md.) Also offsets [22, 3] (bone offsets of the extracted skeleton, frame 0)
+    and feet_l / feet_r."""
     positions = np.array(positions, dtype=np.float64, copy=True)
     if positions.ndim != 3 or positions.shape[1:] != (N_JOINTS, 3):
         raise ValueError("features_from_positions: positions must be [T, 22, 3], got %s" % (positions.shape,))
@@ -507,7 +518,8 @@ def features_from_positions(positions, fps=HML_FPS, target_offsets=None,
     if positions.shape[0] < 2:
         raise ValueError("features_from_positions: need at least 2 frames")
     if target_offsets is not None:
-        positions = uniform_skeleton(positions, target_offsets, across_convention=ik_across_convention)
+        positions = uniform_skeleton(positions, target_offsets, across_convention=ik_across_convention,
+                                     root0_identity=root0_identity)
 
     # put on floor
     floor_height = positions.min(axis=0).min(axis=0)[1]
@@ -535,7 +547,8 @@ def features_from_positions(positions, fps=HML_FPS, target_offsets=None,
 
     # IK, cont6d, root velocities
     quat = inverse_kinematics(positions, FACE_JOINT_INDX, smooth_forward=smooth_forward,
-                              smooth_mode=smooth_mode, across_convention=ik_across_convention)
+                              smooth_mode=smooth_mode, across_convention=ik_across_convention,
+                              root0_identity=root0_identity)
     cont6d = quaternion_to_cont6d(quat)
     r_rot = quat[:, 0].copy()
     velocity = qrot(r_rot[1:], positions[1:, 0] - positions[:-1, 0])

@@ -15,13 +15,16 @@ tests/fixtures/humanml.golden.safetensors  (feature transforms, uncertainty, met
                                     smooth_forward, gaussian mode 'nearest', upstream IK across)
   global_positions F32 [60, 22, 3]  positions after floor / origin / face +Z (upstream's
                                     "new ground truth positions")
-  canonical        F32 [59, 22, 3]  what recover_from_ric(features) reproduces:
-                                    qrot(root_quat[0], global_positions[:-1]) (metadata
-                                    "canonical" explains; round trip error < 1e-4 m)
-  root_quat        F32 [60, 4]      IK root rotation r_rot (w, x, y, z)
+  canonical        F32 [59, 22, 3]  what recover_from_ric(features) reproduces: the
+                                    canonicalised positions of frames 0..58 (= global_positions
+                                    [:-1], the first IK root rotation being the identity)
+  root_quat        F32 [60, 4]      IK root rotation r_rot (w, x, y, z); root_quat[0] = identity
+  features_ik_fixed F32 [59, 263]   the same with ik_across_convention="fixed": IK root rotation
+                                    from (j2-j1)+(j17-j16) instead of upstream's (j1-j2)+(j17-j16)
   ric_xyz          F32 [59, 22, 3]  recover_from_ric(features), upstream float32 torch semantics
   rot_offsets      F32 [22, 3]      raw offsets x mean bone length of ric_xyz
-  rot_xyz          F32 [59, 22, 3]  recover_from_rot(features, rot_offsets) (float64 reference)
+  rot_xyz          F32 [59, 22, 3]  recover_from_rot(features, rot_offsets) (float64 reference;
+                                    equals canonical to ~1e-7 m)
   random_features  F32 [3, 40, 263] random normal features, small root velocities
   random_ric_xyz   F32 [3, 40, 22, 3] recover_from_ric(random_features) (float32 torch)
   joint_map_in     F32 [5, 263]     random values
@@ -41,7 +44,7 @@ tests/fixtures/tiny_hml.model.safetensors  (our model format)
   hml_vec, 263 features, 196 frames, latent 32, 2 layers, 4 heads, ff 64, gelu, learned
   variance, GCN, text (16-d embedding, encoder "none", working text conditioning), prefix 50,
   50 cosine steps, guidance 2.5, fps 20; random weights (mdmp_ref.build_model seed 201,
-  perturb); normalization.mean/std from synthetic walks' features (std floored at 1e-2).
+  perturb; then output_process.poseFinal.weight x4 and .att x3); normalization.mean/std from synthetic walks' features (std floored at 1e-2).
 
 tests/fixtures/tiny_hml.golden.safetensors  (end-to-end prediction)
 ------------------------------------------------------------------------------------------
@@ -110,9 +113,12 @@ TINY_HML_CONFIG = {
     "fps": 20.0,
     "layer_norm_eps": 1e-5,
     "name": "tiny_hml",
-    "source": "random weights, tools/reference/make_humanml_fixtures.py (seed 201)",
+    "source": ("random weights, tools/reference/make_humanml_fixtures.py (seed 201; "
+               "output_process.poseFinal.weight x4, .att x3)"),
 }
 TINY_HML_SEED = 201
+OUTPUT_WEIGHT_SCALE = 4.0
+OUTPUT_ATT_SCALE = 3.0
 TINY_HML_REPS = 3
 
 GOLDEN_WALK = dict(T=60, twist=0.15, phase=0.8)
@@ -141,6 +147,7 @@ def humanml_golden():
     g["global_positions"] = _f32(out["global_positions"])
     g["canonical"] = _f32(out["canonical"])
     g["root_quat"] = _f32(out["root_quat"])
+    g["features_ik_fixed"] = _f32(H.features_from_positions(P, ik_across_convention="fixed"))
     g["ric_xyz"] = H.recover_from_ric(feats)
     offs = H.offsets_from_positions(H.recover_from_ric_np(feats))
     g["rot_offsets"] = _f32(offs)
@@ -184,14 +191,13 @@ def humanml_golden():
             "frame-major."),
         "features": ("features_from_positions defaults: no retargeting (own bone lengths), floor, "
                      "origin, face +Z with across (j2-j1)+(j17-j16) of frame 0; IK root rotation with "
-                     "upstream's across (j1-j2)+(j17-j16), forward smoothed by a Gaussian sigma 20, "
-                     "truncate 4, mode 'nearest' (scipy semantics); foot threshold 0.002"),
-        "canonical": ("qrot(root_quat[0], global_positions[:-1]): upstream does not force the first "
-                      "IK root rotation to identity, so recover_from_ric returns the canonicalised "
-                      "motion rotated by root_quat[0]"),
-        "rot_xyz": ("upstream recover_from_rot; its bodies are rotated by qinv(root_quat[0]) about "
-                    "the root while its trajectory is rotated by root_quat[0], so it differs from "
-                    "canonical by a few cm here (exact when root_quat[0] is the identity)"),
+                     "upstream's across (j1-j2)+(j17-j16) (features_ik_fixed: (j2-j1)+(j17-j16)), "
+                     "forward smoothed by a Gaussian sigma 20, truncate 4, mode 'nearest' (scipy "
+                     "semantics), root rotation of frame 0 forced to identity (as MDM/MDMP's "
+                     "skeleton.py); foot threshold 0.002 on the squared displacement"),
+        "canonical": ("global_positions[:-1] = what recover_from_ric(features) reproduces (the first "
+                      "IK root rotation being the identity)"),
+        "rot_xyz": "upstream recover_from_rot with rot_offsets (raw offsets x mean bone length of ric_xyz)",
         "joint_map": ("joint 0 = f0+f1+f2+f3+f193+f194+f195; joint j>=1 = sum f[4+3(j-1)..+2] + "
                       "f[67+6(j-1)..+5] + f[193+3j..+2]; contacts 259..262 ignored"),
         "mpjpe": ("horizons 0.5..5.5 s at frame P+round(h*fps), kept where frame < G and < N; mean "
@@ -221,7 +227,12 @@ def text_embed_values(E=16):
 
 def write_tiny_hml_model(path):
     import mdmp_ref
+    import torch
     model = mdmp_ref.build_model(TINY_HML_CONFIG, seed=TINY_HML_SEED, perturb=True)
+    # larger output weights so that the repetitions differ visibly (mode divergence of cm, not mm)
+    with torch.no_grad():
+        model.output_process.poseFinal.weight.mul_(OUTPUT_WEIGHT_SCALE)
+        model.output_process.poseFinal.att.mul_(OUTPUT_ATT_SCALE)
     mean, std = tiny_hml_mean_std()
     mdmp_ref.save_model(path, model, TINY_HML_CONFIG, mean, std)
 

@@ -1,0 +1,8 @@
+// Outputs are written to a temporary name beside the target and renamed when complete, so a failed
+// or interrupted write never leaves a partial file under the real name.
+#pragma once
+#include <string>
+
+namespace mdmp {
+void write_file_atomically(const std::string & path, const std::string & bytes);
+}
