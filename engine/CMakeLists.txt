@@ -16,6 +16,7 @@ add_library(mdmp_engine STATIC
   humanml-features.cpp
   bvh.cpp
   bvh-export.cpp
+  dataset.cpp
   uncertainty.cpp
   metrics.cpp
   npz.cpp
@@ -27,7 +28,7 @@ add_library(mdmp_engine STATIC
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mdmp_engine
   PUBLIC Threads::Threads
-  PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json)
+  PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # GCC 12 reports false maybe-uninitialized warnings inside its own AVX-512 intrinsics when Eigen inlines them.
 set_source_files_properties(kernels.cpp bvh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 

@@ -97,7 +97,10 @@ extracted_features features_from_positions(std::span<const float> positions, int
 
     // Root rotation per frame from the smoothed facing direction (frame 0 is the identity, as upstream).
     std::vector<v3> fwd(static_cast<size_t>(T));
-    for (int t = 0; t < T; ++t) fwd[size_t(t)] = cross(up, normalized(across_of(p[size_t(t)])));
+    auto ik_across = [&](const std::array<v3, n_joints> & f) {
+        return opt.upstream_facing ? add(sub(f[l_hip], f[r_hip]), sub(f[r_shoulder], f[l_shoulder])) : across_of(f);
+    };
+    for (int t = 0; t < T; ++t) fwd[size_t(t)] = cross(up, normalized(ik_across(p[size_t(t)])));
     if (opt.smooth_sigma > 0) fwd = gaussian_smooth(fwd, opt.smooth_sigma);
     std::vector<q4> root(static_cast<size_t>(T));
     for (int t = 0; t < T; ++t) root[size_t(t)] = qbetween(normalized(fwd[size_t(t)]), z);

@@ -8,6 +8,10 @@ namespace mdmp::humanml {
 struct extraction_options {
     double feet_threshold = 0.002; // squared displacement per frame below which a foot is in contact
     double smooth_sigma = 20.0;    // Gaussian smoothing (frames) of the facing direction; 0 = off
+    // HumanML3D's inverse kinematics takes the facing from (l_hip − r_hip) + (r_shoulder − l_shoulder):
+    // the hip term is reversed against the first-frame canonicalisation. Datasets (and so trained
+    // models) were built that way; false uses the consistent (r_hip − l_hip) + (r_shoulder − l_shoulder).
+    bool upstream_facing = true;
 };
 
 struct extracted_features {

@@ -9,12 +9,13 @@
 #include <cstring>
 #include <fstream>
 #include <unistd.h>
+#include <zlib.h>
 
 namespace mdmp {
 
 namespace {
 
-uint32_t crc32(const std::string & s) {
+uint32_t crc32_of(const std::string & s) {
     static const auto table = [] {
         std::array<uint32_t, 256> t{};
         for (uint32_t i = 0; i < 256; ++i) {
@@ -97,7 +98,7 @@ void npz_writer::add_string(const std::string & name, const std::string & utf8) 
 void npz_writer::write(const std::string & path) const {
     std::string out, central;
     for (const auto & [name, data] : members_) {
-        const uint32_t crc = crc32(data), size = uint32_t(data.size());
+        const uint32_t crc = crc32_of(data), size = uint32_t(data.size());
         if (data.size() > 0xFFFFFFF0u) fail("%s: array '%s' is too large for a zip32 archive", path.c_str(), name.c_str());
         const uint32_t offset = uint32_t(out.size());
         put32(out, 0x04034b50);
@@ -140,16 +141,31 @@ npz_file::npz_file(const std::string & path) : path_(path) {
     size_t at = cd_off;
     for (uint32_t e = 0; e < count; ++e) {
         if (at + 46 > b.size() || get32(b, at) != 0x02014b50) fail("%s: corrupt zip directory entry %u", path.c_str(), e);
-        const uint32_t method = get16(b, at + 10), csize = get32(b, at + 20), usize = get32(b, at + 24);
+        const uint32_t method = get16(b, at + 10), crc = get32(b, at + 16), csize = get32(b, at + 20), usize = get32(b, at + 24);
         const uint32_t nlen = get16(b, at + 28), xlen = get16(b, at + 30), clen = get16(b, at + 32), loff = get32(b, at + 42);
         std::string name = b.substr(at + 46, nlen);
         at += 46 + nlen + xlen + clen;
-        if (method != 0) fail("%s: member '%s' is compressed; save with np.savez, not np.savez_compressed", path.c_str(), name.c_str());
+        if (method != 0 && method != 8) fail("%s: member '%s' uses zip method %u (only stored and deflated are supported)", path.c_str(), name.c_str(), method);
         if (size_t(loff) + 30 > b.size() || get32(b, loff) != 0x04034b50) fail("%s: corrupt zip entry '%s'", path.c_str(), name.c_str());
         const size_t data = loff + 30 + get16(b, loff + 26) + get16(b, loff + 28);
-        if (csize != usize || data + usize > b.size()) fail("%s: member '%s' is truncated", path.c_str(), name.c_str());
+        if (data + csize > b.size() || (method == 0 && csize != usize)) fail("%s: member '%s' is truncated", path.c_str(), name.c_str());
         if (name.size() > 4 && name.compare(name.size() - 4, 4, ".npy") == 0) name.resize(name.size() - 4);
-        arrays_[name] = decode_npy(b.substr(data, usize), path + ": " + name);
+        if (method == 0) {
+            arrays_[name] = decode_npy(b.substr(data, usize), path + ": " + name);
+        } else { // np.savez_compressed: raw deflate
+            std::string out(usize, '\0');
+            z_stream zs{};
+            zs.next_in = reinterpret_cast<Bytef *>(const_cast<char *>(b.data() + data));
+            zs.avail_in = csize;
+            zs.next_out = reinterpret_cast<Bytef *>(out.data());
+            zs.avail_out = usize;
+            if (inflateInit2(&zs, -MAX_WBITS) != Z_OK) fail("%s: zlib init failed", path.c_str());
+            const int rc = inflate(&zs, Z_FINISH);
+            inflateEnd(&zs);
+            if (rc != Z_STREAM_END || zs.total_out != usize) fail("%s: member '%s' is corrupt (deflate stream)", path.c_str(), name.c_str());
+            if (crc32_of(out) != crc) fail("%s: member '%s' fails its CRC check", path.c_str(), name.c_str());
+            arrays_[name] = decode_npy(out, path + ": " + name);
+        }
     }
 }
 

@@ -12,14 +12,20 @@
 
 namespace mdmp {
 
-std::vector<float> features_to_xyz(const model_config & c, const float * f, int rows) {
+std::vector<float> features_to_xyz(const model_config & c, const float * f, int clips, int frames) {
     const int J = skeleton::n_joints;
     if (c.representation == "hml_vec") {
         if (c.n_feats != humanml::n_feats) fail("positions from features: only 22-joint HumanML3D (263 features) is supported, the model has %d", c.n_feats);
-        return humanml::recover_from_ric({f, size_t(rows) * c.n_feats}, rows);
+        std::vector<float> out;
+        out.reserve(size_t(clips) * frames * J * 3);
+        for (int k = 0; k < clips; ++k) {
+            const auto xyz = humanml::recover_from_ric({f + size_t(k) * frames * c.n_feats, size_t(frames) * c.n_feats}, frames);
+            out.insert(out.end(), xyz.begin(), xyz.end());
+        }
+        return out;
     }
     if (c.n_feats != J * 3) fail("positions from features: representation xyz needs %d features (22 joints x 3), the model has %d", J * 3, c.n_feats);
-    return std::vector<float>(f, f + size_t(rows) * c.n_feats);
+    return std::vector<float>(f, f + size_t(clips) * frames * c.n_feats);
 }
 
 void check_prediction_request(const mdmp_model & model, const prediction_request & req) {
@@ -70,7 +76,7 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
         if (cb.want_x0) {
             x0_feat.assign(s.x0, s.x0 + size_t(R) * N * F);
             humanml::denormalize(x0_feat, model.mean, model.std);
-            x0_xyz = features_to_xyz(c, x0_feat.data(), R * N);
+            x0_xyz = features_to_xyz(c, x0_feat.data(), R, N);
             p.x0_xyz = &x0_xyz;
         }
         return cb.on_step(p);
@@ -96,10 +102,10 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
 
     r.pred_features = std::move(s.sample);
     humanml::denormalize(r.pred_features, model.mean, model.std);
-    r.pred_xyz = features_to_xyz(c, r.pred_features.data(), R * N);
+    r.pred_xyz = features_to_xyz(c, r.pred_features.data(), R, N);
     r.gt_frames = G_used;
     r.gt_features.assign(req.motion.begin(), req.motion.begin() + size_t(G_used) * F);
-    r.gt_xyz = features_to_xyz(c, r.gt_features.data(), G_used);
+    r.gt_xyz = features_to_xyz(c, r.gt_features.data(), 1, G_used);
 
     if (R >= 2) {
         mode_divergence md = compute_mode_divergence(r.pred_xyz, R, N);
@@ -121,7 +127,7 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
         for (int k = 0; k < T; ++k) {
             std::memcpy(f.data(), s.rec_x0.data() + size_t(k) * f.size(), f.size() * sizeof(float));
             humanml::denormalize(f, model.mean, model.std);
-            std::vector<float> xyz = features_to_xyz(c, f.data(), R * N);
+            std::vector<float> xyz = features_to_xyz(c, f.data(), R, N);
             r.steps_x0_xyz.insert(r.steps_x0_xyz.end(), xyz.begin(), xyz.end());
         }
     }

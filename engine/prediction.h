@@ -37,8 +37,9 @@ struct prediction_callbacks {
     bool want_x0 = false;
 };
 
-// Positions [n, 22, 3] from n rows of model features (hml_vec: recover_from_ric; xyz: the features themselves).
-std::vector<float> features_to_xyz(const model_config & c, const float * features, int rows);
+// Positions [clips, frames, 22, 3] from model features [clips, frames, F]; each clip is recovered on its
+// own (hml_vec: recover_from_ric, every clip starting at the origin; xyz: the features themselves).
+std::vector<float> features_to_xyz(const model_config & c, const float * features, int clips, int frames);
 
 // Checks sizes, prefix length and values of a request; throws naming the input. run_prediction calls it too.
 void check_prediction_request(const mdmp_model & model, const prediction_request & req);

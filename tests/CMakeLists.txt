@@ -18,12 +18,14 @@ add_executable(mdmp_tests
   test-cli.cpp
   test-humanml-features.cpp
   test-bvh.cpp
+  test-dataset.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE
   MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize"
-  MDMP_BINARY="$<TARGET_FILE:mdmp>")
+  MDMP_BINARY="$<TARGET_FILE:mdmp>"
+  MDMP_CMU22_DIR="${PROJECT_SOURCE_DIR}/../shared/data/cmu22")
 add_dependencies(mdmp_tests mdmp)
 gtest_discover_tests(mdmp_tests
   TEST_FILTER "-FullSize*"

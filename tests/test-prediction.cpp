@@ -1,5 +1,8 @@
 // mdmp's prediction pipeline against the PyTorch/numpy reference (tools/reference/make_humanml_fixtures.py).
+#include "engine/humanml-features.h"
 #include "engine/humanml.h"
+#include "engine/metrics.h"
+#include "engine/uncertainty.h"
 #include "engine/npy.h"
 #include "engine/prediction.h"
 #include "test-util.h"
@@ -47,12 +50,40 @@ TEST(HumanML, RecoverFromRotMatchesReference) {
     EXPECT_LE(max_abs_diff(xyz.data(), canon.data(), canon.size()), 0.01f); // within 1 cm
 }
 
+TEST(HumanML, FeatureExtractionMatchesReference) {
+    safetensors_file g(fixture("humanml.golden.safetensors"));
+    auto p = g.f32("positions");
+    const int T = int(g.get("positions").shape[0]);
+    humanml::extracted_features e = humanml::features_from_positions(p, T);
+    auto ref = g.f32("features");
+    ASSERT_EQ(e.features.size(), ref.size());
+    EXPECT_LE(max_abs_diff(e.features.data(), ref.data(), ref.size()), 1e-4f);
+    auto canon = g.f32("canonical");
+    EXPECT_LE(max_abs_diff(e.canonical.data(), canon.data(), canon.size()), 1e-5f);
+    humanml::extraction_options fixed;
+    fixed.upstream_facing = false;
+    auto ef = humanml::features_from_positions(p, T, fixed);
+    auto ref_fixed = g.f32("features_ik_fixed");
+    EXPECT_LE(max_abs_diff(ef.features.data(), ref_fixed.data(), ref_fixed.size()), 1e-4f);
+}
+
 TEST(HumanML, JointMapAndModeDivergenceMatchReference) {
     safetensors_file g(fixture("humanml.golden.safetensors"));
     auto in = g.f32("joint_map_in");
     auto out = humanml::features_to_joints(in, int(g.get("joint_map_in").shape[0]));
     auto ref = g.f32("joint_map_out");
     EXPECT_LE(max_abs_diff(out.data(), ref.data(), ref.size()), 1e-4f);
+    const auto & s = g.get("md_pred").shape;
+    mode_divergence md = compute_mode_divergence(g.f32("md_pred"), int(s[0]), int(s[1]));
+    auto sd = g.f32("md_std"), mean = g.f32("md_mean");
+    EXPECT_LE(max_abs_diff(md.xyz.data(), sd.data(), sd.size()), 1e-6f);
+    EXPECT_LE(max_abs_diff(md.mean.data(), mean.data(), mean.size()), 1e-6f);
+    const auto & ms = g.get("mp_pred").shape;
+    horizon_errors he = mpjpe_by_horizon(g.f32("mp_pred"), int(ms[0]), int(ms[1]), g.f32("mp_gt"), int(g.get("mp_gt").shape[0]), 50, 20.0f);
+    auto mm = g.f32("mp_mm"), hs = g.f32("mp_horizons_s");
+    ASSERT_EQ(he.mpjpe_mm.size(), mm.size());
+    EXPECT_LE(max_abs_diff(he.mpjpe_mm.data(), mm.data(), mm.size()), 1e-2f);
+    EXPECT_EQ(he.horizons_s, std::vector<float>(hs.begin(), hs.end()));
 }
 
 TEST(Prediction, PipelineMatchesReference) {
@@ -92,11 +123,13 @@ TEST(Prediction, PipelineMatchesReference) {
     cmp("gt_xyz", r.gt_xyz, 1e-5f);
     cmp("unc_mode_divergence_xyz", r.unc_md_xyz, 1e-3f);
     cmp("unc_mode_divergence", r.unc_md, 1e-3f);
-    cmp("unc_predicted_variance", r.unc_predicted_variance, 1e-3f);
     cmp("mpjpe_mm", r.mpjpe_mm, 0.5f);
     cmp("mpjpe_horizons_s", r.mpjpe_horizons_s, 1e-6f);
-    // Denoising fluctuations: variance of noisy intermediate samples, compared relatively.
-    auto dref = g.f32("unc_denoising");
-    ASSERT_EQ(dref.size(), r.unc_denoising.size());
-    for (size_t i = 0; i < dref.size(); ++i) ASSERT_NEAR(r.unc_denoising[i], dref[i], 1e-3f * std::max(1.0f, std::fabs(dref[i]))) << i;
+    // Variance-like indices span decades (predicted variance 1e-6 … 1e-3): compare relatively.
+    for (const char * name : {"unc_denoising", "unc_predicted_variance"}) {
+        auto ref = g.f32(name);
+        const auto & ours = std::string(name) == "unc_denoising" ? r.unc_denoising : r.unc_predicted_variance;
+        ASSERT_EQ(ref.size(), ours.size()) << name;
+        for (size_t i = 0; i < ref.size(); ++i) ASSERT_NEAR(ours[i], ref[i], 1e-4f * std::fabs(ref[i]) + 1e-9f) << name << " " << i;
+    }
 }
