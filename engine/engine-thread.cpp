@@ -64,11 +64,13 @@ void engine_thread::loop() {
                 if (q.on_progress) q.on_progress(p);
                 return !job.cancelled_;
             };
-            job.promise_.set_value(run_prediction(*q.model, pool, q.req, cb));
+            prediction_results r = run_prediction(*q.model, pool, q.req, cb);
+            job.finished_ = true; // before the promise: a waiter that wakes sees the job finished
+            job.promise_.set_value(std::move(r));
         } catch (...) {
+            job.finished_ = true;
             job.promise_.set_exception(std::current_exception());
         }
-        job.finished_ = true;
         std::lock_guard<std::mutex> lock(mutex_);
         running_.reset();
     }
