@@ -1,2 +1,8 @@
 add_executable(mdmp main.cpp)
 target_link_libraries(mdmp PRIVATE mdmp_engine)
+# The renderer's command lives in render-command.cpp beside main.cpp.
+if(TARGET mdmp_render)
+  target_sources(mdmp PRIVATE render-command.cpp)
+  target_link_libraries(mdmp PRIVATE mdmp_render)
+  target_compile_definitions(mdmp PRIVATE MDMP_HAVE_RENDER=1)
+endif()

@@ -23,6 +23,10 @@
 
 using namespace mdmp;
 
+#ifdef MDMP_HAVE_RENDER
+int cmd_render(int argc, char ** argv); // app/render-command.cpp: `mdmp render`
+#endif
+
 namespace {
 
 constexpr const char * version = "0.1.0";
@@ -260,7 +264,7 @@ struct progress_bar {
 };
 
 int cmd_predict(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "gt"});
+    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "gt", "uniform-skeleton"});
     std::string input = a.get("input");
     if (input.empty() && a.pos.size() == 1) input = a.pos[0];
     const std::string model_path = a.get("model"), out_path = a.get("out", "results.npz");
@@ -285,7 +289,9 @@ int cmd_predict(int argc, char ** argv) {
         if (std::fabs(mp.fps - c.fps) > 1e-3) fail("%s: motion is at %g fps, the model expects %g", input.c_str(), mp.fps, double(c.fps));
         if (c.representation == "hml_vec") {
             // Positions -> HumanML3D features (floor, origin, facing +Z; one frame fewer).
-            humanml::extracted_features e = humanml::features_from_positions(mp.xyz, mp.frames);
+            humanml::extraction_options xo;
+            if (a.has("uniform-skeleton")) xo.uniform_offsets = humanml::cmu22_skeleton_offsets();
+            humanml::extracted_features e = humanml::features_from_positions(mp.xyz, mp.frames, xo);
             req.motion = std::move(e.features);
             req.motion_frames = e.frames;
             std::fprintf(stderr, "note: %s: %d frames of joint positions -> %d frames of HumanML3D features\n", input.c_str(), mp.frames, e.frames);
@@ -407,7 +413,7 @@ motion_positions load_positions(const std::string & path, const args & a) {
 }
 
 int cmd_convert(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"gt"});
+    args a = parse(argc, argv, 2, {"gt", "uniform-skeleton"});
     if (a.pos.size() != 2)
         fail("usage: mdmp convert IN.{bvh,npy,npz} OUT.{npy,bvh} [--to positions|features|bvh] [--fps 20] [--map MAP.json] [--start S] [--duration S] "
              "[--rep R | --gt]");
@@ -424,7 +430,9 @@ int cmd_convert(int argc, char ** argv) {
         write_npy(out, {mp.frames, 22, 3}, mp.xyz.data());
         std::printf("%s: %d frames of 22-joint positions at %g fps (metres, Y up)\n", out.c_str(), mp.frames, mp.fps);
     } else if (to == "features") {
-        humanml::extracted_features e = humanml::features_from_positions(mp.xyz, mp.frames);
+        humanml::extraction_options xo;
+        if (a.has("uniform-skeleton")) xo.uniform_offsets = humanml::cmu22_skeleton_offsets();
+        humanml::extracted_features e = humanml::features_from_positions(mp.xyz, mp.frames, xo);
         write_npy(out, {e.frames, humanml::n_feats}, e.features.data());
         std::printf("%s: %d frames of HumanML3D features (263) at %g fps\n", out.c_str(), e.frames, mp.fps);
     } else {
@@ -445,6 +453,9 @@ struct command {
 const command commands[] = {
     {"info", "describe a model, results or motion file", cmd_info},
     {"convert", "convert motion between BVH, joint positions and HumanML3D features", cmd_convert},
+#ifdef MDMP_HAVE_RENDER
+    {"render", "render a results file to PNG frames, an MP4, a still or a strip (headless)", ::cmd_render},
+#endif
     {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict},
     {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample},
     {"help", "list the commands", cmd_help},

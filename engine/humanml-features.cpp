@@ -65,46 +65,24 @@ std::vector<v3> gaussian_smooth(const std::vector<v3> & x, double sigma) {
     return out;
 }
 
-} // namespace
+using pose = std::array<v3, skeleton::n_joints>;
 
-extracted_features features_from_positions(std::span<const float> positions, int T, const extraction_options & opt) {
-    const int J = skeleton::n_joints;
-    if (T < 2) fail("feature extraction needs at least 2 frames, got %d", T);
-    if (positions.size() != size_t(T) * J * 3) fail("feature extraction: expected [%d, 22, 3] positions, got %zu values", T, positions.size());
-    for (size_t i = 0; i < positions.size(); ++i)
-        if (!std::isfinite(positions[i])) fail("feature extraction: NaN or Inf at frame %zu, joint %zu", i / (J * 3), (i / 3) % J);
-
-    std::vector<std::array<v3, skeleton::n_joints>> p(static_cast<size_t>(T));
-    double floor = INFINITY;
-    for (int t = 0; t < T; ++t)
-        for (int j = 0; j < J; ++j) {
-            const float * s = positions.data() + (size_t(t) * J + j) * 3;
-            p[size_t(t)][size_t(j)] = {s[0], s[1], s[2]};
-            floor = std::min(floor, double(s[1]));
-        }
-    // Floor at y = 0, first root at the xz origin, first frame facing +Z.
-    const v3 origin{p[0][0][0], floor, p[0][0][2]};
-    for (auto & f : p)
-        for (auto & j : f) j = sub(j, origin);
+// Root rotation per frame (turning the facing direction onto +Z; frame 0 the identity, signs kept
+// continuous) and each joint's local rotation taking its rest direction onto its bone.
+void inverse_kinematics(const std::vector<pose> & p, const extraction_options & opt, double sigma, std::vector<q4> & root,
+                        std::vector<std::array<q4, skeleton::n_joints>> & local) {
     using namespace skeleton;
-    auto across_of = [&](const std::array<v3, n_joints> & f) { return add(sub(f[r_hip], f[l_hip]), sub(f[r_shoulder], f[l_shoulder])); };
+    const int T = int(p.size());
     const v3 up{0, 1, 0}, z{0, 0, 1};
-    const v3 fwd0 = normalized(cross(up, normalized(across_of(p[0]))));
-    const q4 q0 = qbetween(fwd0, z);
-    for (auto & f : p)
-        for (auto & j : f) j = qrot(q0, j);
-    const std::vector<std::array<v3, n_joints>> global = p;
-
-    // Root rotation per frame from the smoothed facing direction (frame 0 is the identity, as upstream).
-    std::vector<v3> fwd(static_cast<size_t>(T));
-    auto ik_across = [&](const std::array<v3, n_joints> & f) {
-        return opt.upstream_facing ? add(sub(f[l_hip], f[r_hip]), sub(f[r_shoulder], f[l_shoulder])) : across_of(f);
+    auto across = [&](const pose & f) {
+        return opt.upstream_facing ? add(sub(f[l_hip], f[r_hip]), sub(f[r_shoulder], f[l_shoulder]))
+                                   : add(sub(f[r_hip], f[l_hip]), sub(f[r_shoulder], f[l_shoulder]));
     };
-    for (int t = 0; t < T; ++t) fwd[size_t(t)] = cross(up, normalized(ik_across(p[size_t(t)])));
-    if (opt.smooth_sigma > 0) fwd = gaussian_smooth(fwd, opt.smooth_sigma);
-    std::vector<q4> root(static_cast<size_t>(T));
-    for (int t = 0; t < T; ++t) root[size_t(t)] = qbetween(normalized(fwd[size_t(t)]), z);
-    root[0] = {1, 0, 0, 0};
+    std::vector<v3> fwd(static_cast<size_t>(T));
+    for (int t = 0; t < T; ++t) fwd[size_t(t)] = cross(up, normalized(across(p[size_t(t)])));
+    if (sigma > 0) fwd = gaussian_smooth(fwd, sigma);
+    root.assign(static_cast<size_t>(T), q4{1, 0, 0, 0});
+    for (int t = 1; t < T; ++t) root[size_t(t)] = qbetween(normalized(fwd[size_t(t)]), z);
     // Keep the sign continuous (q and −q are the same rotation): the stored angular velocity is
     // asin of the relative rotation's y, which is only the half-angle while w ≥ 0. Without this a
     // turn through 180° would be recovered as a jump.
@@ -113,9 +91,7 @@ extracted_features features_from_positions(std::span<const float> positions, int
         q4 & b = root[size_t(t)];
         if (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0) b = {-b[0], -b[1], -b[2], -b[3]};
     }
-
-    // Inverse kinematics: each joint's local rotation takes its rest direction onto its bone.
-    std::vector<std::array<q4, n_joints>> local(static_cast<size_t>(T));
+    local.assign(static_cast<size_t>(T), {});
     for (int t = 0; t < T; ++t) {
         local[size_t(t)][0] = root[size_t(t)];
         for (const auto & ch : chains) {
@@ -127,13 +103,91 @@ extracted_features features_from_positions(std::span<const float> positions, int
                 if (dot(bone, bone) < 1e-12)
                     fail("feature extraction: joints %s and %s coincide at frame %d (a joint map that puts two joints on one point?)",
                          names[size_t(a)], names[size_t(b)], t);
-                const v3 v = normalized(bone);
-                const q4 loc = qmul(qinv(R), qbetween(u, v));
+                const q4 loc = qmul(qinv(R), qbetween(u, normalized(bone)));
                 local[size_t(t)][size_t(b)] = loc;
                 R = qmul(R, loc);
             }
         }
     }
+}
+
+// HumanML3D's uniform_skeleton: IK on the input, FK with the target offsets, root scaled by the
+// ratio of the (right) shin + thigh lengths.
+void uniform_skeleton(std::vector<pose> & p, const extraction_options & opt) {
+    using namespace skeleton;
+    const auto & tgt = opt.uniform_offsets;
+    if (tgt.size() != size_t(n_joints)) fail("feature extraction: uniform skeleton needs 22 target offsets, got %zu", tgt.size());
+    auto len = [](const v3 & a) { return std::sqrt(dot(a, a)); };
+    const double src_leg = len(sub(p[0][r_knee], p[0][r_hip])) + len(sub(p[0][r_ankle], p[0][r_knee]));
+    const double tgt_leg = std::max({std::fabs(tgt[r_knee][0]), std::fabs(tgt[r_knee][1]), std::fabs(tgt[r_knee][2])}) +
+                           std::max({std::fabs(tgt[r_ankle][0]), std::fabs(tgt[r_ankle][1]), std::fabs(tgt[r_ankle][2])});
+    if (!(src_leg > 0)) fail("feature extraction: the input's right leg has zero length at frame 0");
+    const double scale = tgt_leg / src_leg;
+    std::vector<q4> root;
+    std::vector<std::array<q4, n_joints>> local;
+    inverse_kinematics(p, opt, 0.0, root, local);
+    for (size_t t = 0; t < p.size(); ++t) {
+        pose out;
+        out[0] = {p[t][0][0] * scale, p[t][0][1] * scale, p[t][0][2] * scale};
+        for (const auto & ch : chains) {
+            q4 R = local[t][0];
+            for (int i = 1; i < ch.n; ++i) {
+                const int j = ch.joints[size_t(i)];
+                R = qmul(R, local[t][size_t(j)]);
+                out[size_t(j)] = add(qrot(R, {tgt[size_t(j)][0], tgt[size_t(j)][1], tgt[size_t(j)][2]}), out[size_t(ch.joints[size_t(i - 1)])]);
+            }
+        }
+        p[t] = out;
+    }
+}
+
+} // namespace
+
+std::vector<std::array<float, 3>> cmu22_skeleton_offsets() {
+    // Bone lengths of the corpus's common skeleton (its README: thigh 0.368, shin 0.454, upper arm
+    // 0.282, forearm 0.237 m; the rest measured from a standing frame), along t2m_raw_offsets.
+    static const float len[skeleton::n_joints] = {0,     0.0875f, 0.0875f, 0.105f, 0.368f, 0.368f, 0.125f, 0.454f, 0.454f, 0.055f, 0.127f,
+                                                  0.127f, 0.21f,  0.08f,   0.08f,  0.11f,  0.12f,  0.12f,  0.282f, 0.282f, 0.237f, 0.237f};
+    std::vector<std::array<float, 3>> o(skeleton::n_joints);
+    for (int j = 0; j < skeleton::n_joints; ++j)
+        for (int c = 0; c < 3; ++c) o[size_t(j)][size_t(c)] = skeleton::raw_offsets[size_t(j)][size_t(c)] * len[j];
+    return o;
+}
+
+extracted_features features_from_positions(std::span<const float> positions, int T, const extraction_options & opt) {
+    const int J = skeleton::n_joints;
+    if (T < 2) fail("feature extraction needs at least 2 frames, got %d", T);
+    if (positions.size() != size_t(T) * J * 3) fail("feature extraction: expected [%d, 22, 3] positions, got %zu values", T, positions.size());
+    for (size_t i = 0; i < positions.size(); ++i)
+        if (!std::isfinite(positions[i])) fail("feature extraction: NaN or Inf at frame %zu, joint %zu", i / (J * 3), (i / 3) % J);
+
+    std::vector<std::array<v3, skeleton::n_joints>> p(static_cast<size_t>(T));
+    for (int t = 0; t < T; ++t)
+        for (int j = 0; j < J; ++j) {
+            const float * s = positions.data() + (size_t(t) * J + j) * 3;
+            p[size_t(t)][size_t(j)] = {s[0], s[1], s[2]};
+        }
+    if (!opt.uniform_offsets.empty()) uniform_skeleton(p, opt);
+    double floor = INFINITY;
+    for (const auto & f : p)
+        for (const auto & j : f) floor = std::min(floor, j[1]);
+    // Floor at y = 0, first root at the xz origin, first frame facing +Z.
+    const v3 origin{p[0][0][0], floor, p[0][0][2]};
+    for (auto & f : p)
+        for (auto & j : f) j = sub(j, origin);
+    using namespace skeleton;
+    auto across_of = [&](const std::array<v3, n_joints> & f) { return add(sub(f[r_hip], f[l_hip]), sub(f[r_shoulder], f[l_shoulder])); };
+    const v3 up{0, 1, 0}, z{0, 0, 1};
+    const v3 fwd0 = normalized(cross(up, normalized(across_of(p[0]))));
+    if (!std::isfinite(fwd0[0])) fail("feature extraction: cannot tell which way the first frame faces (hips and shoulders degenerate)");
+    const q4 q0 = qbetween(fwd0, z);
+    for (auto & f : p)
+        for (auto & j : f) j = qrot(q0, j);
+    const std::vector<std::array<v3, n_joints>> global = p;
+
+    std::vector<q4> root;
+    std::vector<std::array<q4, n_joints>> local;
+    inverse_kinematics(p, opt, opt.smooth_sigma, root, local);
 
     extracted_features out;
     out.frames = T - 1;

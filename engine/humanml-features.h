@@ -1,5 +1,6 @@
 // HumanML3D feature extraction from 22 joint positions (reference §5.5, HumanML3D's process_file).
 #pragma once
+#include <array>
 #include <span>
 #include <vector>
 
@@ -12,7 +13,14 @@ struct extraction_options {
     // the hip term is reversed against the first-frame canonicalisation. Datasets (and so trained
     // models) were built that way; false uses the consistent (r_hip − l_hip) + (r_shoulder − l_shoulder).
     bool upstream_facing = true;
+    // HumanML3D's "uniform skeleton" step: retarget to these bone offsets ([22][3], raw direction ×
+    // length) by inverse then forward kinematics, root trajectory scaled by the leg-length ratio.
+    // Empty: keep the input's own bone lengths.
+    std::vector<std::array<float, 3>> uniform_offsets;
 };
+
+// Bone offsets of the CMU 22-joint corpus's common skeleton (every actor retargeted to one body).
+std::vector<std::array<float, 3>> cmu22_skeleton_offsets();
 
 struct extracted_features {
     int frames = 0;               // T − 1

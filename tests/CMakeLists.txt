@@ -50,3 +50,8 @@ add_test(NAME python_tools
   COMMAND ${MDMP_PYTHON} -m unittest discover -s tools/tests -t tools/tests
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_tools PROPERTIES TIMEOUT 600)
+
+# Renderer tests (golden images, video round trips) live in tests/render/.
+if(TARGET mdmp_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
+  add_subdirectory(render)
+endif()

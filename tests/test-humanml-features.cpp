@@ -74,3 +74,23 @@ TEST(FeatureExtraction, BadInput) {
     two[70] = std::nanf("");
     expect_error([&] { humanml::features_from_positions(two, 2); }, {"NaN", "frame 1", "joint 1"});
 }
+
+TEST(FeatureExtraction, UniformSkeletonTakesTheTargetBoneLengths) {
+    const int T = 40;
+    std::vector<float> xyz = synthetic_motion(T);
+    humanml::extraction_options opt;
+    opt.uniform_offsets = humanml::cmu22_skeleton_offsets();
+    humanml::extracted_features e = humanml::features_from_positions(xyz, T, opt);
+    // Every bone of the canonical motion now has the target length, in every frame.
+    for (int t = 0; t < T; t += 13)
+        for (int j = 1; j < 22; ++j) {
+            const int p = skeleton::parents[size_t(j)];
+            const float * a = e.canonical.data() + (size_t(t) * 22 + j) * 3;
+            const float * b = e.canonical.data() + (size_t(t) * 22 + p) * 3;
+            const float len = std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+            const auto & o = opt.uniform_offsets[size_t(j)];
+            EXPECT_NEAR(len, std::sqrt(o[0] * o[0] + o[1] * o[1] + o[2] * o[2]), 1e-5) << "frame " << t << " joint " << j;
+        }
+    auto ric = humanml::recover_from_ric(e.features, e.frames);
+    EXPECT_LE(max_abs_diff(ric.data(), e.canonical.data(), ric.size()), 1e-4f);
+}
