@@ -45,6 +45,12 @@ foreach(variant FixedVariance LearnedVariance)
                        SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
 
+# C++-written results read back by the Python reader (numpy, no pickles).
+add_test(NAME results_cross_check
+  COMMAND ${CMAKE_COMMAND} -E env MDMP_PYTHON=${MDMP_PYTHON} PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/tests:${PROJECT_SOURCE_DIR}/tools
+          bash ${CMAKE_CURRENT_SOURCE_DIR}/results-cross-check.sh $<TARGET_FILE:mdmp> ${PROJECT_SOURCE_DIR})
+set_tests_properties(results_cross_check PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # The Python tools' own tests (reference, converter).
 add_test(NAME python_tools
   COMMAND ${MDMP_PYTHON} -m unittest discover -s tools/tests -t tools/tests
