@@ -11,6 +11,7 @@
 #include "engine/prediction.h"
 #include "engine/results.h"
 #include "engine/sampler.h"
+#include "engine/text-encoder.h"
 
 #include <chrono>
 #include <cmath>
@@ -319,7 +320,20 @@ int cmd_predict(int argc, char ** argv) {
         req.text_embed = te.data;
     }
     check_prediction_request(m, req);
-    if (!req.text.empty() && req.text_embed.empty()) {
+    if (!req.text.empty() && req.text_embed.empty() && c.text_cond && !c.text_always_masked && c.text_encoder == glove_encoder_name) {
+        const glove_encoder enc = glove_encoder::load(glove_encoder::default_path());
+        if (enc.dim != c.text_embed_dim) fail("%s: the GloVe vocabulary has %d dimensions, the model takes %d", model_path.c_str(), enc.dim, c.text_embed_dim);
+        std::vector<std::string> known;
+        std::vector<float> e = enc.encode(req.text, &known);
+        if (known.empty()) {
+            std::fprintf(stderr, "note: no word of \"%s\" is in the vocabulary; predicting without text\n", req.text.c_str());
+        } else {
+            std::string w;
+            for (const auto & k : known) w += (w.empty() ? "" : " ") + k;
+            std::fprintf(stderr, "note: text encoded from: %s\n", w.c_str());
+            req.text_embed = std::move(e);
+        }
+    } else if (!req.text.empty() && req.text_embed.empty()) {
         if (!c.text_cond) std::fprintf(stderr, "note: the model has no text conditioning; the text is only stored with the results\n");
         else if (c.text_always_masked) std::fprintf(stderr, "note: this model ignores text (upstream MDMP masks it at every step); the text is stored with the results\n");
         else std::fprintf(stderr, "note: no '%s' text encoder in this build; predicting without text (give --text-embed)\n", c.text_encoder.c_str());

@@ -17,6 +17,7 @@ add_library(mdmp_engine STATIC
   bvh.cpp
   bvh-export.cpp
   dataset.cpp
+  text-encoder.cpp
   uncertainty.cpp
   metrics.cpp
   npz.cpp
@@ -26,6 +27,8 @@ add_library(mdmp_engine STATIC
   engine-thread.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
+# Assets (the text-encoder vocabulary) are found in the source tree unless MDMP_ASSETS names a folder.
+target_compile_definitions(mdmp_engine PRIVATE MDMP_SOURCE_ASSETS="${PROJECT_SOURCE_DIR}/assets")
 target_link_libraries(mdmp_engine
   PUBLIC Threads::Threads
   PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -19,6 +19,7 @@ add_executable(mdmp_tests
   test-humanml-features.cpp
   test-bvh.cpp
   test-dataset.cpp
+  test-text-encoder.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE
