@@ -39,6 +39,15 @@ q4 qbetween(const v3 & a, const v3 & b) {
     const v3 v = cross(a, b);
     const double w = std::sqrt(dot(a, a) * dot(b, b)) + dot(a, b);
     const double n = std::sqrt(w * w + dot(v, v));
+    if (n < 1e-9 * std::max(1e-300, dot(a, a))) {
+        // Opposite directions: half a turn about the axis nearest to +Y that is perpendicular to a
+        // (for a horizontal facing direction that is +Y itself, so up stays up).
+        const double aa = dot(a, a);
+        v3 axis{-a[0] * a[1] / aa, 1.0 - a[1] * a[1] / aa, -a[2] * a[1] / aa};
+        if (dot(axis, axis) < 1e-12) axis = cross(a, {1, 0, 0});
+        axis = normalized(axis);
+        return {0, axis[0], axis[1], axis[2]};
+    }
     return {w / n, v[0] / n, v[1] / n, v[2] / n};
 }
 
@@ -75,8 +84,11 @@ void inverse_kinematics(const std::vector<pose> & p, const extraction_options & 
     const int T = int(p.size());
     const v3 up{0, 1, 0}, z{0, 0, 1};
     auto across = [&](const pose & f) {
-        return opt.upstream_facing ? add(sub(f[l_hip], f[r_hip]), sub(f[r_shoulder], f[l_shoulder]))
-                                   : add(sub(f[r_hip], f[l_hip]), sub(f[r_shoulder], f[l_shoulder]));
+        const v3 fixed = add(sub(f[r_hip], f[l_hip]), sub(f[r_shoulder], f[l_shoulder]));
+        if (!opt.upstream_facing) return fixed;
+        // Upstream's sum cancels when hips and shoulders are equally wide: then use the consistent one.
+        const v3 up_across = add(sub(f[l_hip], f[r_hip]), sub(f[r_shoulder], f[l_shoulder]));
+        return dot(up_across, up_across) > 1e-6 * dot(fixed, fixed) ? up_across : fixed;
     };
     std::vector<v3> fwd(static_cast<size_t>(T));
     for (int t = 0; t < T; ++t) fwd[size_t(t)] = cross(up, normalized(across(p[size_t(t)])));

@@ -94,3 +94,29 @@ TEST(FeatureExtraction, UniformSkeletonTakesTheTargetBoneLengths) {
     auto ric = humanml::recover_from_ric(e.features, e.frames);
     EXPECT_LE(max_abs_diff(ric.data(), e.canonical.data(), ric.size()), 1e-4f);
 }
+
+TEST(FeatureExtraction, FacingExactlyBackwardsStaysFinite) {
+    // A facing direction exactly opposite to +Z makes the shortest-arc rotation 0/0; it must come
+    // out as half a turn about +Y (one CMU clip, 01_14, has such a frame). A T-pose built from the
+    // rest directions faces +Z; its copy turned by exactly 180° (x, z negated) faces −Z.
+    const int T = 30;
+    std::vector<float> xyz(size_t(T) * 66);
+    std::array<std::array<float, 3>, 22> pose{};
+    pose[0] = {0, 0.9f, 0};
+    for (int j = 1; j < 22; ++j)
+        for (int c = 0; c < 3; ++c)
+            pose[size_t(j)][size_t(c)] = pose[size_t(skeleton::parents[size_t(j)])][size_t(c)] + (j == 13 || j == 14 ? 0.2f : 0.125f) * skeleton::raw_offsets[size_t(j)][size_t(c)];
+    for (int t = 0; t < T; ++t)
+        for (int j = 0; j < 22; ++j) {
+            const float flip = t >= 15 ? -1.0f : 1.0f;
+            xyz[(size_t(t) * 22 + j) * 3 + 0] = flip * pose[size_t(j)][0];
+            xyz[(size_t(t) * 22 + j) * 3 + 1] = pose[size_t(j)][1];
+            xyz[(size_t(t) * 22 + j) * 3 + 2] = flip * pose[size_t(j)][2];
+        }
+    humanml::extraction_options opt;
+    opt.smooth_sigma = 0; // no smoothing: the facing flips exactly
+    humanml::extracted_features e = humanml::features_from_positions(xyz, T, opt);
+    for (size_t i = 0; i < e.features.size(); ++i) ASSERT_TRUE(std::isfinite(e.features[i])) << "frame " << i / 263 << " feature " << i % 263;
+    auto ric = humanml::recover_from_ric(e.features, e.frames);
+    EXPECT_LE(max_abs_diff(ric.data(), e.canonical.data(), ric.size()), 1e-4f);
+}

@@ -155,7 +155,23 @@ def qbetween(v0, v1):
     v = np.cross(v0, v1)
     w = np.sqrt((v0 ** 2).sum(-1, keepdims=True) * (v1 ** 2).sum(-1, keepdims=True)) + (v0 * v1).sum(-1, keepdims=True)
     q = np.concatenate([w, v], axis=-1)
-    return q / np.sqrt((q ** 2).sum(-1, keepdims=True))
+    n = np.sqrt((q ** 2).sum(-1, keepdims=True))
+    # Opposite directions (a fix, as the C++ engine): half a turn about the axis nearest to +Y that
+    # is perpendicular to v0, instead of upstream's 0/0.
+    aa = (v0 ** 2).sum(-1, keepdims=True) * np.ones_like(n)
+    bad = (n < 1e-9 * np.maximum(aa, 1e-300))[..., 0]
+    if np.any(bad):
+        a = np.broadcast_to(v0, q[..., 1:].shape)[bad]
+        a2 = (a ** 2).sum(-1, keepdims=True)
+        axis = np.array([0.0, 1.0, 0.0]) - a * (a[:, 1:2] / a2)
+        small = (axis ** 2).sum(-1) < 1e-12
+        axis[small] = np.cross(a[small], np.array([1.0, 0.0, 0.0]))
+        axis = axis / np.sqrt((axis ** 2).sum(-1, keepdims=True))
+        q = q.copy()
+        n = n.copy()
+        q[bad] = np.concatenate([np.zeros((len(a), 1)), axis], axis=-1)
+        n[bad] = 1.0
+    return q / n
 
 
 def quaternion_to_matrix(q):
@@ -394,13 +410,23 @@ def ik_across(joints, face_joint_idx=FACE_JOINT_INDX, convention="upstream"):
         r_hip, l_hip = a, b
     else:
         raise ValueError("ik_across: convention must be 'upstream' or 'fixed'")
-    return (joints[:, r_hip] - joints[:, l_hip]) + (joints[:, sdr_r] - joints[:, sdr_l])
+    across = (joints[:, r_hip] - joints[:, l_hip]) + (joints[:, sdr_r] - joints[:, sdr_l])
+    if convention == "upstream":
+        # Upstream's sum cancels when hips and shoulders are equally wide: use the fixed one there
+        # (as the C++ engine does).
+        fixed = (joints[:, a] - joints[:, b]) + (joints[:, sdr_r] - joints[:, sdr_l])
+        tiny = (across ** 2).sum(-1) <= 1e-6 * (fixed ** 2).sum(-1)
+        across = np.where(tiny[:, None], fixed, across)
+    return across
 
 
 def inverse_kinematics(joints, face_joint_idx=FACE_JOINT_INDX, smooth_forward=False,
                        smooth_mode="nearest", across_convention="upstream", sigma=SMOOTH_SIGMA,
-                       root0_identity=True):
+                       root0_identity=True, continuous_root=True):
     """Skeleton.inverse_kinematics_np: joints [T, 22, 3] -> local quaternions [T, 22, 4].
+    continuous_root (a fix, as the C++ engine): flip root quaternions whose dot product with the
+    previous frame's is negative, so the stored angular velocity asin(y) stays the half-angle through
+    a turn of 180 degrees (upstream recovers such turns as a jump).
     Root (index 0) = qbetween(forward, +Z) with forward = normalize(cross(up, across)) (optionally
     Gaussian-smoothed along time before normalising), frame 0 set to the identity when
     root0_identity; for each chain R = root quaternion, then for each bone:
@@ -416,6 +442,10 @@ def inverse_kinematics(joints, face_joint_idx=FACE_JOINT_INDX, smooth_forward=Fa
     root_quat = qbetween(forward, target)
     if root0_identity:
         root_quat[0] = np.array([1.0, 0.0, 0.0, 0.0])
+    if continuous_root:
+        for t in range(1, T):
+            if np.dot(root_quat[t - 1], root_quat[t]) < 0:
+                root_quat[t] = -root_quat[t]
     quat = np.zeros((T, N_JOINTS, 4))
     quat[:, 0] = root_quat
     for chain in KINEMATIC_CHAIN:

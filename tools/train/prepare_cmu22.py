@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""Turns the CMU 22-joint corpus into HumanML3D features for training (the project's feature
+extraction, tools/reference/humanml_ref.py, which the C++ engine matches), with Mean/Std of the
+train split (HumanML3D's cal_mean_variance: the std of each feature group replaced by its mean).
+
+    /usr/bin/python3 tools/train/prepare_cmu22.py --corpus ../shared/data/cmu22 -o /tmp/mdmp-train/cmu22-features.npz
+
+Output (np.savez): features float32 [sum(T_k - 1), 263], offsets int64 [n + 1], split, text, id
+(unicode [n]), mean, std float32 [263].
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path[:0] = [os.path.join(HERE, ".."), os.path.join(HERE, "..", "reference")]
+import humanml_ref  # noqa: E402
+
+GROUPS = [(0, 1), (1, 3), (3, 4), (4, 67), (67, 193), (193, 259), (259, 263)]
+
+
+def group_std(std):
+    std = std.copy()
+    for a, b in GROUPS:
+        std[a:b] = std[a:b].mean()
+    return std
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--corpus", default=os.path.join(HERE, "..", "..", "..", "shared", "data", "cmu22"))
+    ap.add_argument("-o", "--out", required=True)
+    ap.add_argument("--limit", type=int, default=0, help="first N clips only (smoke tests)")
+    a = ap.parse_args(argv)
+    try:
+        d = np.load(os.path.join(a.corpus, "cmu22.npz"))
+        index = json.load(open(os.path.join(a.corpus, "index.json")))
+    except OSError as e:
+        sys.exit("prepare_cmu22: error: %s" % e)
+    pos, off = d["positions_mm"], d["clip_offsets"]
+    feats, offsets, split, text, ids = [], [0], [], [], []
+    t0 = time.time()
+    n = len(index) if not a.limit else min(a.limit, len(index))
+    for k in range(n):
+        clip = pos[off[k]:off[k + 1]].astype(np.float32) / 1000.0
+        f = humanml_ref.features_from_positions(clip).astype(np.float32)
+        feats.append(f)
+        offsets.append(offsets[-1] + len(f))
+        split.append(index[k]["split"])
+        text.append(index[k]["text"])
+        ids.append(index[k]["id"])
+    features = np.concatenate(feats)
+    train = np.concatenate([f for f, s in zip(feats, split) if s == "train"] or [features])
+    mean = train.mean(axis=0).astype(np.float32)
+    std = group_std(train.std(axis=0)).astype(np.float32)
+    std[std < 1e-6] = 1.0
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    tmp = a.out + ".tmp.npz"
+    np.savez(tmp, features=features, offsets=np.asarray(offsets, np.int64), split=np.asarray(split), text=np.asarray(text),
+             id=np.asarray(ids), mean=mean, std=std)
+    os.replace(tmp, a.out)
+    print("%s: %d clips, %d feature frames, %.0f s" % (a.out, n, len(features), time.time() - t0))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Trains a small MDMP on the CMU corpus features (tools/train/prepare_cmu22.py) with the paper's
+recipe: x0 prediction, cosine schedule, 50 steps, the first 50 frames injected as the observed prefix,
+text (mean-pooled GloVe, assets/text/glove-100d.vocab) masked for 10 % of samples so guidance works,
+optional learned variance (hybrid loss). The network is tools/reference/mdmp_ref.py, i.e. exactly
+what the engine runs, and the result is written in the engine's model format.
+
+    /usr/bin/python3 tools/train/train.py --data /tmp/mdmp-train/cmu22-features.npz --minutes 110 \\
+        -o assets/models/mdmp-cmu22-small.safetensors --log /tmp/mdmp-train/loss.csv
+
+Deterministic for a seed on the CPU (torch.use_deterministic_algorithms; one data order).
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+import time
+
+import numpy as np
+import torch
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.join(HERE, "..", "..")
+sys.path[:0] = [os.path.join(HERE, ".."), os.path.join(HERE, "..", "reference"), os.path.join(HERE, "..", "text")]
+import diffusion_ref  # noqa: E402
+import glove_reference  # noqa: E402
+import mdmp_ref  # noqa: E402
+
+
+def make_config(a):
+    return {
+        "arch": "mdmp", "representation": "hml_vec", "n_feats": 263, "n_frames": a.frames, "latent_dim": a.latent,
+        "num_layers": a.layers, "num_heads": a.heads, "ff_size": a.ff, "activation": "gelu", "learned_variance": bool(a.lv),
+        "use_gcn": True, "cond_mode": "text", "text_embed_dim": 100, "text_encoder": "glove-mean-100d", "text_always_masked": False,
+        "cond_mask_prob": a.cond_mask_prob, "prefix_frames": a.prefix, "diffusion_steps": 50, "noise_schedule": "cosine",
+        "guidance": a.guidance, "fps": 20.0, "layer_norm_eps": 1e-5, "name": a.name,
+        "source": "tools/train/train.py on the CMU 22-joint corpus (mocap.cs.cmu.edu)",
+    }
+
+
+class Windows:
+    """Random windows of `frames` feature frames from clips of one split; shorter clips are padded
+    (zeros in normalised space) and masked in the loss."""
+
+    def __init__(self, data, split, frames, min_frames, encoder, rng):
+        self.frames, self.rng = frames, rng
+        off = data["offsets"]
+        self.feat = data["features"]
+        self.mean, self.std = data["mean"], data["std"]
+        self.clips = [k for k in range(len(off) - 1) if data["split"][k] == split and off[k + 1] - off[k] >= min_frames]
+        self.off = off
+        lengths = np.array([off[k + 1] - off[k] for k in self.clips], np.float64)
+        self.p = lengths / lengths.sum()
+        idx, sc, q, dim = encoder
+        self.text = {k: glove_reference.encode(str(data["text"][k]), idx, sc, q, dim)[0].astype(np.float32) for k in self.clips}
+
+    def batch(self, B):
+        x = np.zeros((B, self.frames, 263), np.float32)
+        mask = np.zeros((B, self.frames), np.float32)
+        te = np.zeros((B, 100), np.float32)
+        for b, k in enumerate(self.rng.choice(self.clips, size=B, p=self.p)):
+            a, e = self.off[k], self.off[k + 1]
+            n = e - a
+            s = self.rng.integers(0, n - self.frames + 1) if n > self.frames else 0
+            m = min(n, self.frames)
+            x[b, :m] = (self.feat[a + s:a + s + m] - self.mean) / self.std
+            mask[b, :m] = 1
+            te[b] = self.text[k]
+        return torch.from_numpy(x), torch.from_numpy(mask), torch.from_numpy(te)
+
+
+def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv):
+    ab = torch.from_numpy(sched.alphas_cumprod)[t].float().view(-1, 1, 1)
+    xt = ab.sqrt() * x0 + (1 - ab).sqrt() * noise
+    out = model(xt, t, x0, te, keep)
+    F = 263
+    x0_hat = out[..., :F]
+    m = mask.unsqueeze(-1)
+    mse = ((x0 - x0_hat) ** 2 * m).sum() / (m.sum() * F)
+    if not lv:
+        return mse, mse, torch.zeros(())
+    # Variational term with the mean detached (upstream's hybrid loss), in bits, mean over elements.
+    frozen = torch.cat([x0_hat.detach(), out[..., F:]], dim=-1)
+    _, logvar_p = diff.variance_from_output(frozen, t, xt.shape)
+    mean_p = diffusion_ref.extract(sched.posterior_mean_coef1, t, xt.shape) * x0_hat.detach() + \
+        diffusion_ref.extract(sched.posterior_mean_coef2, t, xt.shape) * xt
+    mean_q = diffusion_ref.extract(sched.posterior_mean_coef1, t, xt.shape) * x0 + diffusion_ref.extract(sched.posterior_mean_coef2, t, xt.shape) * xt
+    logvar_q = diffusion_ref.extract(sched.posterior_log_variance_clipped, t, xt.shape)
+    kl = 0.5 * (-1.0 + logvar_p - logvar_q + torch.exp(logvar_q - logvar_p) + (mean_q - mean_p) ** 2 * torch.exp(-logvar_p)) / math.log(2.0)
+    # t = 0: Gaussian negative log-likelihood of x0 (upstream used image-style discretised bins here).
+    nll = 0.5 * (logvar_p + (x0 - mean_p) ** 2 * torch.exp(-logvar_p) + math.log(2 * math.pi)) / math.log(2.0)
+    vb = torch.where((t == 0).view(-1, 1, 1), nll, kl).mean()
+    return mse + vb, mse, vb
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", required=True)
+    ap.add_argument("-o", "--out", required=True)
+    ap.add_argument("--log", default="")
+    ap.add_argument("--minutes", type=float, default=110.0)
+    ap.add_argument("--max-steps", type=int, default=0)
+    ap.add_argument("--batch", type=int, default=32)
+    ap.add_argument("--lr", type=float, default=2e-4)
+    ap.add_argument("--latent", type=int, default=256)
+    ap.add_argument("--layers", type=int, default=4)
+    ap.add_argument("--heads", type=int, default=4)
+    ap.add_argument("--ff", type=int, default=512)
+    ap.add_argument("--frames", type=int, default=196)
+    ap.add_argument("--prefix", type=int, default=50)
+    ap.add_argument("--lv", type=int, default=1)
+    ap.add_argument("--cond-mask-prob", type=float, default=0.1)
+    ap.add_argument("--guidance", type=float, default=2.5)
+    ap.add_argument("--seed", type=int, default=10)
+    ap.add_argument("--val-every", type=int, default=200)
+    ap.add_argument("--name", default="mdmp-cmu22-small")
+    a = ap.parse_args(argv)
+
+    torch.manual_seed(a.seed)
+    rng = np.random.default_rng(a.seed)
+    device = torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if device.type == "cpu":
+        torch.set_num_threads(os.cpu_count())
+        torch.use_deterministic_algorithms(True)
+    data = dict(np.load(a.data))
+    encoder = glove_reference.read_vocab(os.path.join(ROOT, "assets", "text", "glove-100d.vocab"))
+    train = Windows(data, "train", a.frames, a.prefix + 10, encoder, rng)
+    val = Windows(data, "val", a.frames, a.prefix + 10, encoder, np.random.default_rng(a.seed + 1))
+    config = make_config(a)
+    model = mdmp_ref.build_model(config, seed=a.seed).to(device)
+    model.train()
+    diff = diffusion_ref.Diffusion(config)
+    sched = diff.schedule
+    opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.0)
+    n_params = sum(p.numel() for p in model.parameters())
+    print("training %s: %d parameters, %d train / %d val clips, device %s" % (a.name, n_params, len(train.clips), len(val.clips), device), flush=True)
+    log = csv.writer(open(a.log, "w", newline="")) if a.log else None
+    if log:
+        log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse"])
+    vx, vm, vt = val.batch(64)
+    vnoise = torch.randn(vx.shape, generator=torch.Generator().manual_seed(a.seed))
+    vts = torch.from_numpy(np.random.default_rng(a.seed).integers(0, 50, 64)).long()
+    t0, step = time.time(), 0
+    while True:
+        if a.max_steps and step >= a.max_steps:
+            break
+        if time.time() - t0 > a.minutes * 60:
+            break
+        x0, mask, te = (v.to(device) for v in train.batch(a.batch))
+        keep = torch.from_numpy((rng.random(a.batch) >= a.cond_mask_prob).astype(np.float32)).to(device)
+        t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
+        noise = torch.randn(x0.shape, device=device)
+        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv)
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+        step += 1
+        val_mse = ""
+        if step % a.val_every == 0 or step == 1:
+            model.eval()
+            with torch.no_grad():
+                _, vmse, _ = losses(model, diff, sched, vx.to(device), vm.to(device), vt.to(device), torch.ones(64, device=device), vts.to(device),
+                                    vnoise.to(device), a.lv)
+            model.train()
+            val_mse = "%.5f" % float(vmse)
+            print("step %6d  %6.0f s  loss %.4f  mse %.4f  vb %.4f  val mse %s" % (step, time.time() - t0, float(loss), float(mse), float(vb), val_mse),
+                  flush=True)
+        if log:
+            log.writerow([step, "%.1f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse])
+    model.eval()
+    mdmp_ref.save_model(a.out, model.cpu(), config, data["mean"], data["std"])
+    print("wrote %s after %d steps, %.1f min" % (a.out, step, (time.time() - t0) / 60), flush=True)
+
+
+if __name__ == "__main__":
+    main()
