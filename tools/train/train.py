@@ -18,7 +18,11 @@ import sys
 import time
 
 import numpy as np
-import torch
+
+# Debian's torch runs elementwise ops on an OpenMP pool and GEMMs on OpenBLAS's: busy-waiting
+# OpenMP workers steal the cores from the GEMMs (3-4x slower on 2 cores). Must be set before torch.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+import torch  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.join(HERE, "..", "..")

@@ -1,0 +1,100 @@
+#!/usr/bin/env python3
+"""Test-split evaluation of a model against simple baselines, for the model card.
+
+For every test clip with at least prefix + 10 frames, the first window (196 frames or the whole clip)
+is predicted from its first 50 frames: MPJPE (mm, global positions, mean over repetitions and joints)
+at 0.5 … 5.5 s, only where the clip still has ground truth. Baselines: zero velocity (the last
+observed pose held) and constant velocity (the last observed velocity of every joint continued).
+Ablation: motion + text (guidance) vs motion only (text masked).
+
+    /usr/bin/python3 tools/train/evaluate.py --model assets/models/mdmp-cmu22-small.safetensors \\
+        --data /tmp/mdmp-train/cmu22-features.npz --reps 3 --json /tmp/mdmp-train/eval.json
+"""
+import argparse
+import json
+import os
+import sys
+import time
+
+import numpy as np
+
+# Debian's torch runs elementwise ops on an OpenMP pool and GEMMs on OpenBLAS's: busy-waiting
+# OpenMP workers steal the cores from the GEMMs (3-4x slower on 2 cores). Must be set before torch.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+import torch  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.join(HERE, "..", "..")
+sys.path[:0] = [os.path.join(HERE, ".."), os.path.join(HERE, "..", "reference"), os.path.join(HERE, "..", "text")]
+import diffusion_ref  # noqa: E402
+import glove_reference  # noqa: E402
+import humanml_ref  # noqa: E402
+import mdmp_ref  # noqa: E402
+
+HORIZONS = [0.5 * k for k in range(1, 12)]
+
+
+def accumulate(acc, hs, mm):
+    for h, m in zip(hs, mm):
+        acc.setdefault(float(h), []).append(float(m))
+
+
+def summary(acc):
+    return {("%.1f" % h): (float(np.mean(v)), len(v)) for h, v in sorted(acc.items())}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--model", required=True)
+    ap.add_argument("--data", required=True)
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--limit", type=int, default=0)
+    ap.add_argument("--seed", type=int, default=10)
+    ap.add_argument("--json", default="")
+    a = ap.parse_args(argv)
+    torch.set_num_threads(os.cpu_count())
+    model, cfg, norm = mdmp_ref.load_model(a.model)
+    mean, std = norm["mean"], norm["std"]
+    N, P, F = cfg["n_frames"], cfg["prefix_frames"], cfg["n_feats"]
+    diff = diffusion_ref.Diffusion(cfg)
+    enc = glove_reference.read_vocab(os.path.join(ROOT, "assets", "text", "glove-100d.vocab"))
+    d = np.load(a.data)
+    off = d["offsets"]
+    clips = [k for k in range(len(off) - 1) if d["split"][k] == "test" and off[k + 1] - off[k] >= P + 10]
+    if a.limit:
+        clips = clips[:a.limit]
+    rng = np.random.default_rng(a.seed)
+    res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}}
+    t0 = time.time()
+    for n, k in enumerate(clips):
+        feats = d["features"][off[k]:off[k + 1]][:N]
+        G = len(feats)
+        gt = humanml_ref.recover_from_ric_np(feats)                        # [G, 22, 3]
+        last, prev = gt[P - 1], gt[P - 2]
+        steps = np.arange(1, N - P + 1)[:, None, None]
+        zero = np.concatenate([gt[:P], np.repeat(last[None], N - P, 0)])[None]
+        const = np.concatenate([gt[:P], last[None] + steps * (last - prev)[None]])[None]
+        accumulate(res["zero_velocity"], *humanml_ref.mpjpe_by_horizon(zero, gt, P, 20, HORIZONS))
+        accumulate(res["constant_velocity"], *humanml_ref.mpjpe_by_horizon(const, gt, P, 20, HORIZONS))
+        motion = np.zeros((N, F), np.float32)
+        motion[:G] = (feats - mean) / std
+        text = glove_reference.encode(str(d["text"][k]), *enc)[0].astype(np.float32)
+        for key, te, g in (("model_text", text, cfg["guidance"]), ("model_motion_only", None, 1.0)):
+            noise = rng.standard_normal((cfg["diffusion_steps"] + 1, a.reps, N, F)).astype(np.float32)
+            out = diff.sample_loop(model, np.repeat(motion[None], a.reps, 0), te, g, noise)
+            pred = out["final"] * std + mean
+            xyz = np.stack([humanml_ref.recover_from_ric_np(p) for p in pred])
+            accumulate(res[key], *humanml_ref.mpjpe_by_horizon(xyz, gt, P, 20, HORIZONS))
+        if (n + 1) % 10 == 0:
+            print("%d/%d clips, %.0f s" % (n + 1, len(clips), time.time() - t0), flush=True)
+    table = {k: summary(v) for k, v in res.items()}
+    print("horizon  " + "  ".join("%8s" % k for k in table))
+    for h in sorted({h for v in table.values() for h in v}, key=float):
+        print("%5s s  " % h + "  ".join("%8.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table))
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"model": a.model, "clips": len(clips), "reps": a.reps, "mpjpe_mm": table}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
