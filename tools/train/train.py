@@ -119,6 +119,9 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--val-every", type=int, default=200)
     ap.add_argument("--name", default="mdmp-cmu22-small")
+    ap.add_argument("--checkpoint", default="", help="save training state here every --checkpoint-every steps")
+    ap.add_argument("--checkpoint-every", type=int, default=500)
+    ap.add_argument("--resume", default="", help="continue from a --checkpoint file")
     a = ap.parse_args(argv)
 
     torch.manual_seed(a.seed)
@@ -139,13 +142,32 @@ def main(argv=None):
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.0)
     n_params = sum(p.numel() for p in model.parameters())
     print("training %s: %d parameters, %d train / %d val clips, device %s" % (a.name, n_params, len(train.clips), len(val.clips), device), flush=True)
-    log = csv.writer(open(a.log, "w", newline="")) if a.log else None
-    if log:
+    log_file = open(a.log, "a" if a.resume else "w", newline="", buffering=1) if a.log else None
+    log = csv.writer(log_file) if log_file else None
+    if log and not a.resume:
         log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse"])
     vx, vm, vt = val.batch(64)
     vnoise = torch.randn(vx.shape, generator=torch.Generator().manual_seed(a.seed))
     vts = torch.from_numpy(np.random.default_rng(a.seed).integers(0, 50, 64)).long()
-    t0, step = time.time(), 0
+    t0, step, done_s = time.time(), 0, 0.0
+    if a.resume:
+        ck = torch.load(a.resume, map_location=device)
+        model.load_state_dict(ck["model"])
+        opt.load_state_dict(ck["opt"])
+        step, done_s = ck["step"], ck["seconds"]
+        rng = np.random.default_rng(ck["seed"] + step)
+        train.rng = rng
+        torch.manual_seed(ck["seed"] + step)
+        print("resumed from %s at step %d (%.0f min trained)" % (a.resume, step, done_s / 60), flush=True)
+        t0 -= done_s
+
+    def save_checkpoint():
+        if a.checkpoint:
+            tmp = a.checkpoint + ".tmp"
+            torch.save({"model": model.state_dict(), "opt": opt.state_dict(), "step": step, "seconds": time.time() - t0, "seed": a.seed,
+                        "config": config}, tmp)
+            os.replace(tmp, a.checkpoint)
+
     while True:
         if a.max_steps and step >= a.max_steps:
             break
@@ -172,6 +194,9 @@ def main(argv=None):
                   flush=True)
         if log:
             log.writerow([step, "%.1f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse])
+        if step % a.checkpoint_every == 0:
+            save_checkpoint()
+    save_checkpoint()
     model.eval()
     mdmp_ref.save_model(a.out, model.cpu(), config, data["mean"], data["std"])
     print("wrote %s after %d steps, %.1f min" % (a.out, step, (time.time() - t0) / 60), flush=True)
