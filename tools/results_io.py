@@ -9,12 +9,16 @@ are 0-d unicode arrays; ``meta`` is a JSON object in a 0-d unicode array. Writte
 temporary name in the target folder and renamed when complete.
 """
 
+import io
 import json
 import os
-import tempfile
+import sys
 import zipfile
 
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import mdmp_format  # noqa: E402
 
 FORMAT = "mdmp-results"
 FORMAT_VERSION = 1
@@ -50,22 +54,9 @@ def write_results(path, arrays, meta):
         if a.dtype == object:
             raise ResultsError("write_results: array %r is an object array (pickles are not allowed)" % k)
         out[k] = a
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".tmp-", dir=directory)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, **out)
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    buf = io.BytesIO()
+    np.savez(buf, **out)
+    mdmp_format._atomic_write_bytes(os.fspath(path), buf.getvalue())
 
 
 # --------------------------------------------------------------------------------------
