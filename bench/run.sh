@@ -13,9 +13,7 @@ py=/usr/bin/python3
 echo "== engine (Google Benchmark)"
 "$build/bench/mdmp_bench" --benchmark_out="$dir/engine.json" --benchmark_out_format=json
 
-echo "== PyTorch peer"
-OMP_WAIT_POLICY=PASSIVE "$py" "$root/bench/torch_peer.py" --dir "$dir" --json "$dir/torch.json"
-
+# The CLI runs before the long PyTorch runs, so that both sides start from the same machine state.
 echo "== mdmp sample, 10 repetitions, guided (peak memory)"
 "$py" - "$dir" <<'PY'
 import sys, numpy as np
@@ -26,6 +24,9 @@ PY
 /usr/bin/time -f "%e s %M KB" -o "$dir/cli.time" "$build/app/mdmp" sample --model "$dir/full-lv-text.model.safetensors" \
   --motion "$dir/motion.npy" --text-embed "$dir/text.npy" --reps 10 --guidance 2.5 --out "$dir/out.npy" --quiet
 cat "$dir/cli.time"
+echo "== PyTorch peer"
+OMP_WAIT_POLICY=PASSIVE "$py" "$root/bench/torch_peer.py" --dir "$dir" --json "$dir/torch.json"
+
 OMP_WAIT_POLICY=PASSIVE /usr/bin/time -f "%e s %M KB" -o "$dir/torch-cli.time" "$py" - "$root" "$dir" <<'PY'
 import sys, os, time, torch
 sys.path[:0] = [os.path.join(sys.argv[1], "bench"), os.path.join(sys.argv[1], "tools"), os.path.join(sys.argv[1], "tools", "reference")]
