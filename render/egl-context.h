@@ -17,7 +17,7 @@ namespace mdmp::render {
 struct egl_options {
     std::string platform;      // "" (auto, or $MDMP_EGL_PLATFORM) | device | surfaceless | gbm | default
     int device = -1;           // EGL device index for the device platform (-1: auto, or $MDMP_EGL_DEVICE)
-    bool allow_gles = true;    // fall back to GLES 3 when no desktop GL core context can be made
+    std::string api;           // "" (auto, or $MDMP_GL_API): GL core then GLES | gl | gles
     bool verbose = false;      // log every attempt to stderr
 };
 
@@ -36,7 +36,7 @@ public:
     // every platform tried and why it failed.
     static egl_context create(const egl_options & opt);
 
-    egl_context() = default;
+    egl_context();
     egl_context(egl_context &&) noexcept;
     egl_context & operator=(egl_context &&) noexcept;
     egl_context(const egl_context &) = delete;

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Renderer vs an upstream-style matplotlib renderer on the same 196-frame clip (GT + 10 predictions +
+# zones), in one run; prints frames/s and the ratio (docs/rendering.md).
+#   bash bench/render.sh [BUILD_DIR] [--quick]      # --quick: matplotlib on 49 frames only
+# Run on an idle machine: llvmpipe, x264 and the PNG worker share the cores.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=$root/build
+quick=0
+for a in "$@"; do
+  case $a in
+    --quick) quick=1 ;;
+    *) build=$a ;;
+  esac
+done
+dir=${MDMP_BENCH_DIR:-${TMPDIR:-/tmp}/mdmp-bench-render}
+rm -rf "$dir" && mkdir -p "$dir"
+py=/usr/bin/python3
+unset DISPLAY WAYLAND_DISPLAY
+mpl_frames=196
+[ $quick = 1 ] && mpl_frames=49
+
+echo "== clip: 196 frames, GT + 10 predictions, mode-divergence zones"
+"$build/render/mdmp_bench_render" --write-results "$dir/clip.npz"
+
+echo "== mdmp_bench_render (in process, after 3 warm-up frames), 1280x720"
+for msaa in 4 1; do
+  echo "-- MSAA $msaa"
+  "$build/render/mdmp_bench_render" --msaa $msaa --dir "$dir/inproc" | tail -n 3
+done
+
+echo "== mdmp render CLI, end to end (process start, load, EGL, shader JIT, all frames written)"
+fps_of() { "$py" -c "import sys; print('%.1f' % (196 / float(sys.argv[1])))" "$1"; }
+for msaa in 4 1; do
+  for what in png mp4; do
+    if [ $what = png ]; then out=(--out "$dir/png-$msaa"); else out=(--video "$dir/clip-$msaa.mp4"); fi
+    /usr/bin/time -f "%e %U %S" -o "$dir/t" "$build/app/mdmp" render "$dir/clip.npz" "${out[@]}" --msaa $msaa --quiet
+    read -r wall user sys < "$dir/t"
+    echo "mdmp render --msaa $msaa to $what: 196 frames in $wall s = $(fps_of "$wall") frames/s (CPU $user s user + $sys s sys)"
+    echo "$msaa $what $wall" >> "$dir/cli.txt"
+  done
+done
+
+echo "== matplotlib baseline ($mpl_frames frames, upstream style: GT + prediction + 6 zone spheres, PNG per frame)"
+"$py" "$root/tools/bench/matplotlib_baseline.py" "$dir/clip.npz" --out "$dir/mpl300" --frames $mpl_frames --size 300x300 | tee "$dir/mpl300.txt"
+"$py" "$root/tools/bench/matplotlib_baseline.py" "$dir/clip.npz" --out "$dir/mpl720" --frames $mpl_frames --size 1280x720 | tee "$dir/mpl720.txt"
+
+"$py" - "$dir" <<'PY'
+import re, sys
+d = sys.argv[1]
+mpl = {k: float(re.search(r"([\d.]+) frames/s", open(f"{d}/mpl{k}.txt").read()).group(1)) for k in ("300", "720")}
+print("== ratio (end-to-end CLI frames/s at 1280x720 over matplotlib frames/s)")
+for line in open(f"{d}/cli.txt"):
+    msaa, what, wall = line.split()
+    fps = 196 / float(wall)
+    print(f"mdmp render 1280x720 MSAA {msaa} -> {what}: {fps:.1f} frames/s = {fps / mpl['720']:.1f}x matplotlib at 1280x720 "
+          f"({mpl['720']:.2f} frames/s), {fps / mpl['300']:.1f}x matplotlib at 300x300 ({mpl['300']:.2f} frames/s)")
+PY

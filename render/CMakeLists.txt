@@ -1,0 +1,45 @@
+# mdmp_render: headless EGL/OpenGL renderer (docs/rendering.md). Links EGL, OpenCV and FreeType; every GL
+# entry point is loaded through eglGetProcAddress, so libGL is not linked.
+set(OpenGL_GL_PREFERENCE GLVND)
+find_package(OpenGL COMPONENTS EGL)
+find_package(OpenCV COMPONENTS core imgproc imgcodecs videoio)
+find_package(Freetype)
+if(NOT OpenGL_EGL_FOUND OR NOT OpenCV_FOUND OR NOT FREETYPE_FOUND)
+  message(WARNING "mdmp_render is not built: needs EGL, OpenCV and FreeType (bash scripts/install-deps.sh)")
+  return()
+endif()
+
+# Shaders from shaders/ are compiled in (as engine/ does for assets/maps).
+file(GLOB MDMP_SHADER_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/shaders/*.vert ${PROJECT_SOURCE_DIR}/shaders/*.frag)
+set(SHADERS_CPP "// Generated from shaders/ at configure time.\n#include \"render/shaders.h\"\n#include <cstring>\nnamespace mdmp::render {\nnamespace {\nstruct entry { const char * name; const char * source; };\nconst entry shaders[] = {\n")
+foreach(f ${MDMP_SHADER_FILES})
+  file(READ ${f} content)
+  get_filename_component(name ${f} NAME)
+  string(APPEND SHADERS_CPP "{\"${name}\", R\"mdmpglsl(${content})mdmpglsl\"},\n")
+endforeach()
+string(APPEND SHADERS_CPP "};\n}\nconst char * shader_source(const char * name) {\n  for (const entry & e : shaders) if (std::strcmp(e.name, name) == 0) return e.source;\n  return nullptr;\n}\n}\n")
+# Editing a shader re-runs the configure step, which regenerates the embedded sources.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MDMP_SHADER_FILES})
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp.in "${SHADERS_CPP}")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp COPYONLY)
+
+add_library(mdmp_render STATIC
+  egl-context.cpp
+  gl.cpp
+  renderer.cpp
+  text.cpp
+  frame-writer.cpp
+  build-scene.cpp
+  demo-clip.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp
+)
+target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(mdmp_render
+  PUBLIC mdmp_engine ${OpenCV_LIBS}
+  PRIVATE OpenGL::EGL Freetype::Freetype Threads::Threads)
+target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
+
+if(MDMP_BUILD_BENCH)
+  add_executable(mdmp_bench_render ${PROJECT_SOURCE_DIR}/bench/bench-render.cpp)
+  target_link_libraries(mdmp_bench_render PRIVATE mdmp_render)
+endif()

@@ -1,0 +1,66 @@
+// Turns a results file into scenes: one per frame (videos, PNG sequences, stills) or one strip of
+// keyframes. Pure CPU and deterministic; no GL.
+//
+//   clip c = prepare_clip(mdmp::read_results("r.npz"), "r.npz", opts);   // validates, frames the camera
+//   scene s = frame_scene(c, opts, 60);
+#pragma once
+#include "engine/results.h"
+#include "render/scene.h"
+
+#include <string>
+#include <vector>
+
+namespace mdmp::render {
+
+enum class camera_mode { front, side, top, three_quarter, follow, orbit };
+enum class zone_stat { mode_divergence, denoising, predicted_variance, none };
+
+camera_mode parse_camera_mode(const std::string & s); // throws listing the known names
+zone_stat parse_zone_stat(const std::string & s);
+const char * name_of(camera_mode m);
+const char * name_of(zone_stat z);
+
+struct scene_options {
+    int width = 1280, height = 720;        // pixels (for the camera's aspect ratio and text sizes)
+    camera_mode camera = camera_mode::three_quarter;
+    zone_stat zones = zone_stat::mode_divergence;
+    float zone_scale = 2.0f;               // k in radius = k·σ (sqrt(u) for denoising/predicted_variance)
+    std::vector<int> zone_joints;          // empty: skeleton::default_zone_joints
+    int rep = -1;                          // highlighted repetition; -1: the mean over repetitions
+    bool show_reps = true;                 // all repetitions, faint
+    bool show_gt = true;
+    bool trails = true;                    // root trajectories on the floor
+    bool highlight_outside = true;         // zone turns red when the GT joint lies outside it
+    int ghosts = 0;                        // earlier frames drawn paler (stop-motion look)
+    int ghost_step = 5;                    // frames between ghosts
+    bool text = true;                      // overlays (title, time, phase tag, legend, MPJPE)
+};
+
+// The results, checked, with per-frame derived data and the camera framing of the whole clip.
+struct clip {
+    std::string where;                     // file name for messages
+    prediction_results r;
+    int frames = 0;                        // frames drawn (pred_frames)
+    float floor_y = 0;                     // min joint height over everything
+    std::vector<float> mean_xyz;           // [N, 22, 3] mean over repetitions
+    vec3 bound_center{};                   // bounding sphere of every joint (and zone) of the clip
+    float bound_radius = 1;
+    float max_pose_radius = 1;             // largest distance of a joint from its frame's root (xz) over the clip
+};
+
+// Throws mdmp::error naming `where` and the field: zero-length clip, NaN joints, missing arrays for the
+// chosen zones statistic, a --rep out of range.
+clip prepare_clip(prediction_results r, const std::string & where, const scene_options & opt);
+
+scene frame_scene(const clip & c, const scene_options & opt, int frame);
+// N keyframes, evenly spaced, in one image; later poses drawn stronger (the paper's figures).
+scene strip_scene(const clip & c, const scene_options & opt, int n_keyframes);
+
+// The highlighted skeleton (mean or chosen repetition) at a frame.
+std::array<vec3, 22> highlighted_joints(const clip & c, const scene_options & opt, int frame);
+// Zone radius of joint j at a frame, metres (0 when zones are off).
+float zone_radius(const clip & c, const scene_options & opt, int frame, int joint);
+// MPJPE of the highlighted skeleton against GT at a frame, millimetres; < 0 when GT does not cover it.
+float mpjpe_mm_at(const clip & c, const scene_options & opt, int frame);
+
+} // namespace mdmp::render

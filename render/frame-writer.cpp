@@ -1,0 +1,160 @@
+#include "render/frame-writer.h"
+
+#include "engine/atomic-file.h"
+#include "engine/error.h"
+#include "render/text.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <unistd.h>
+
+namespace mdmp::render {
+
+namespace fs = std::filesystem;
+
+frame_writer::frame_writer(const frame_output & out, int width, int height)
+    : out_(out), width_(width), height_(height) {
+    const int n_workers = out_.what == frame_output::kind::png_sequence ? std::clamp(out_.workers, 1, 16) : 1;
+    for (int i = 0; i < n_workers; ++i) text_.push_back(std::make_unique<text_renderer>(default_font_path()));
+    if (out_.what == frame_output::kind::png_sequence) {
+        std::error_code ec;
+        fs::create_directories(out_.path, ec);
+        if (!fs::is_directory(out_.path)) fail("%s: cannot create the output directory: %s", out_.path.c_str(), ec.message().c_str());
+        if (access(out_.path.c_str(), W_OK) != 0) fail("%s: the output directory is not writable", out_.path.c_str());
+    } else if (out_.what == frame_output::kind::video) {
+        const fs::path p(out_.path);
+        const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+        tmp_path_ = (dir / mdmp::format(".%s.tmp-%d.mp4", p.stem().string().c_str(), int(getpid()))).string();
+        // Fail on an unwritable place before blaming the encoder.
+        FILE * f = std::fopen(tmp_path_.c_str(), "wb");
+        if (!f) fail("%s: cannot open for writing: %s", out_.path.c_str(), std::strerror(errno));
+        std::fclose(f);
+        std::remove(tmp_path_.c_str());
+        const cv::Size size(width_ + (width_ & 1), height_ + (height_ & 1)); // H.264 4:2:0 needs even sizes
+        const auto level = cv::utils::logging::getLogLevel();
+        cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+        video_ = std::make_unique<cv::VideoWriter>();
+        for (const char * cc : {"avc1", "mp4v"}) {
+            if (video_->open(tmp_path_, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(cc[0], cc[1], cc[2], cc[3]), double(out_.fps), size, true)) {
+                codec_ = cc;
+                break;
+            }
+        }
+        cv::utils::logging::setLogLevel(level);
+        if (codec_.empty()) {
+            std::remove(tmp_path_.c_str());
+            fail("%s: no video encoder could be opened (tried H.264 'avc1' and MPEG-4 'mp4v' through OpenCV's FFmpeg "
+                 "backend; is libopencv-videoio built with FFmpeg?)", out_.path.c_str());
+        }
+    }
+    for (int i = 0; i < n_workers; ++i) workers_.emplace_back([this, i] { run(i); });
+}
+
+frame_writer::~frame_writer() {
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        closing_ = true;
+        if (!finished_) queue_.clear(); // abandoned: drop pending frames
+    }
+    cv_.notify_all();
+    for (auto & w : workers_)
+        if (w.joinable()) w.join();
+    if (!finished_ && !tmp_path_.empty()) {
+        video_.reset();
+        std::remove(tmp_path_.c_str());
+    }
+}
+
+void frame_writer::submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts) {
+    std::unique_lock<std::mutex> lk(mu_);
+    cv_.wait(lk, [&] { return queue_.size() < 2 * workers_.size() + 1 || error_; });
+    if (error_) std::rethrow_exception(error_);
+    queue_.push_back({std::move(rgba), std::move(texts), submitted_++});
+    lk.unlock();
+    cv_.notify_all();
+}
+
+void frame_writer::run(int worker) {
+    for (;;) {
+        job j;
+        {
+            std::unique_lock<std::mutex> lk(mu_);
+            cv_.wait(lk, [&] { return !queue_.empty() || closing_; });
+            if (queue_.empty()) return;
+            j = std::move(queue_.front());
+            queue_.pop_front();
+        }
+        cv_.notify_all();
+        try {
+            write(j, *text_[size_t(worker)]);
+        } catch (...) {
+            std::lock_guard<std::mutex> lk(mu_);
+            error_ = std::current_exception();
+            queue_.clear();
+            cv_.notify_all();
+            return;
+        }
+    }
+}
+
+void frame_writer::write(job & j, text_renderer & text) {
+    if (j.rgba.size() != size_t(width_) * size_t(height_) * 4) fail("frame_writer: frame has the wrong size");
+    cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()), bgr;
+    cv::flip(rgba, rgba, 0);
+    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
+    text.draw(bgr, j.texts);
+    const int index = j.index;
+    if (out_.what == frame_output::kind::video) {
+        if ((width_ & 1) || (height_ & 1))
+            cv::copyMakeBorder(bgr, bgr, 0, height_ & 1, 0, width_ & 1, cv::BORDER_REPLICATE);
+        video_->write(bgr);
+    } else {
+        std::vector<uint8_t> png;
+        if (!cv::imencode(".png", bgr, png)) fail("PNG encoding failed");
+        std::string path = out_.path;
+        if (out_.what == frame_output::kind::png_sequence) {
+            char name[32];
+            std::snprintf(name, sizeof name, "frame_%05d.png", out_.first_index + index);
+            path = (fs::path(out_.path) / name).string();
+        }
+        write_file_atomically(path, std::string(png.begin(), png.end()));
+    }
+    ++written_;
+}
+
+void frame_writer::finish() {
+    {
+        std::lock_guard<std::mutex> lk(mu_);
+        closing_ = true;
+    }
+    cv_.notify_all();
+    for (auto & w : workers_)
+        if (w.joinable()) w.join();
+    if (error_) std::rethrow_exception(error_);
+    if (video_) {
+        video_->release();
+        video_.reset();
+        if (written_ == 0) {
+            std::remove(tmp_path_.c_str());
+            fail("%s: no frames were written", out_.path.c_str());
+        }
+        std::error_code ec;
+        fs::rename(tmp_path_, out_.path, ec);
+        if (ec) {
+            std::remove(tmp_path_.c_str());
+            fail("%s: cannot rename the finished video into place: %s", out_.path.c_str(), ec.message().c_str());
+        }
+    }
+    finished_ = true;
+}
+
+} // namespace mdmp::render

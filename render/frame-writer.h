@@ -1,0 +1,76 @@
+// The back end of the frame pipeline: read-back RGBA frames go through a bounded queue to one worker
+// thread that flips them, composites the text overlays (FreeType), and writes a PNG sequence, a single
+// PNG, or an MP4 (OpenCV FFmpeg, H.264 'avc1', falling back to 'mp4v'). Every output is written under a
+// temporary name and renamed when complete; an abandoned writer removes its temporary file.
+//
+//   frame_writer w({frame_output::kind::video, "out.mp4", 20}, 1280, 720);
+//   for (...) w.submit(std::move(rgba), scene.texts);
+//   w.finish();                     // joins; rethrows the worker's error; renames the video into place
+#pragma once
+#include "render/scene.h"
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <string>
+#include <memory>
+#include <thread>
+#include <vector>
+
+namespace cv { class VideoWriter; }
+
+namespace mdmp::render {
+
+struct frame_output {
+    enum class kind { png_sequence, png_file, video };
+    kind what = kind::png_sequence;
+    std::string path;           // directory (png_sequence, files frame_00000.png ...) or file
+    float fps = 20.0f;          // video only
+    int first_index = 0;        // number of the first PNG of a sequence
+    int workers = 1;            // encoding threads for PNG sequences (videos: always 1)
+};
+
+class text_renderer;
+
+class frame_writer {
+public:
+    frame_writer(const frame_output & out, int width, int height);
+    ~frame_writer();
+    frame_writer(const frame_writer &) = delete;
+    frame_writer & operator=(const frame_writer &) = delete;
+
+    // Queues one frame (width*height*4 bytes, bottom row first); blocks while 2 frames per worker are pending.
+    // Throws the worker's error if it has failed.
+    void submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts);
+    void finish();
+    int frames_written() const { return written_.load(); }
+    const std::string & codec() const { return codec_; } // "avc1" or "mp4v" for videos
+
+private:
+    struct job {
+        std::vector<uint8_t> rgba;
+        std::vector<text_overlay> texts;
+        int index = 0;
+    };
+    void run(int worker);
+    void write(job & j, text_renderer & text);
+
+    frame_output out_;
+    int width_, height_;
+    std::string tmp_path_, codec_;
+    std::vector<std::unique_ptr<text_renderer>> text_; // one per worker (glyph caches are not shared)
+    std::unique_ptr<cv::VideoWriter> video_;
+    std::mutex mu_;
+    std::condition_variable cv_;
+    std::deque<job> queue_;
+    bool closing_ = false, finished_ = false;
+    std::exception_ptr error_;
+    std::atomic<int> written_{0};
+    int submitted_ = 0;
+    std::vector<std::thread> workers_;
+};
+
+} // namespace mdmp::render

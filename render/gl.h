@@ -1,0 +1,101 @@
+// The GL entry points the renderer uses, loaded once per context with eglGetProcAddress, so one code path
+// serves desktop GL core and GLES 3 contexts and nothing links libGL. Plus move-only RAII handles.
+//
+//   gl_api gl = load_gl_api();      // after egl_context::create made a context current
+//   gl_buffer vbo(gl);              // glGenBuffers; glDeleteBuffers in the destructor
+#pragma once
+#include <GL/glcorearb.h>
+
+#include <utility>
+
+namespace mdmp::render {
+
+#define MDMP_GL_FUNCTIONS(X)                                                                                      \
+    X(PFNGLGETSTRINGPROC, GetString) X(PFNGLGETINTEGERVPROC, GetIntegerv) X(PFNGLGETERRORPROC, GetError)           \
+    X(PFNGLENABLEPROC, Enable) X(PFNGLDISABLEPROC, Disable) X(PFNGLVIEWPORTPROC, Viewport)                        \
+    X(PFNGLCLEARCOLORPROC, ClearColor) X(PFNGLCLEARPROC, Clear)              \
+    X(PFNGLDEPTHMASKPROC, DepthMask) X(PFNGLDEPTHFUNCPROC, DepthFunc) X(PFNGLBLENDFUNCPROC, BlendFunc)            \
+    X(PFNGLBLENDFUNCSEPARATEPROC, BlendFuncSeparate) X(PFNGLCULLFACEPROC, CullFace)                               \
+    X(PFNGLPIXELSTOREIPROC, PixelStorei) X(PFNGLREADPIXELSPROC, ReadPixels) X(PFNGLFINISHPROC, Finish)           \
+    X(PFNGLREADBUFFERPROC, ReadBuffer) X(PFNGLPOLYGONOFFSETPROC, PolygonOffset)                                  \
+    X(PFNGLGENBUFFERSPROC, GenBuffers) X(PFNGLDELETEBUFFERSPROC, DeleteBuffers) X(PFNGLBINDBUFFERPROC, BindBuffer) \
+    X(PFNGLBUFFERDATAPROC, BufferData) X(PFNGLBUFFERSUBDATAPROC, BufferSubData)                                   \
+    X(PFNGLGENVERTEXARRAYSPROC, GenVertexArrays) X(PFNGLDELETEVERTEXARRAYSPROC, DeleteVertexArrays)                \
+    X(PFNGLBINDVERTEXARRAYPROC, BindVertexArray) X(PFNGLENABLEVERTEXATTRIBARRAYPROC, EnableVertexAttribArray)      \
+    X(PFNGLVERTEXATTRIBPOINTERPROC, VertexAttribPointer) X(PFNGLVERTEXATTRIBDIVISORPROC, VertexAttribDivisor)      \
+    X(PFNGLDRAWELEMENTSINSTANCEDPROC, DrawElementsInstanced) X(PFNGLDRAWARRAYSPROC, DrawArrays)                    \
+    X(PFNGLCREATESHADERPROC, CreateShader) X(PFNGLDELETESHADERPROC, DeleteShader)                                 \
+    X(PFNGLSHADERSOURCEPROC, ShaderSource) X(PFNGLCOMPILESHADERPROC, CompileShader)                               \
+    X(PFNGLGETSHADERIVPROC, GetShaderiv) X(PFNGLGETSHADERINFOLOGPROC, GetShaderInfoLog)                           \
+    X(PFNGLCREATEPROGRAMPROC, CreateProgram) X(PFNGLDELETEPROGRAMPROC, DeleteProgram)                             \
+    X(PFNGLATTACHSHADERPROC, AttachShader) X(PFNGLLINKPROGRAMPROC, LinkProgram)                                   \
+    X(PFNGLGETPROGRAMIVPROC, GetProgramiv) X(PFNGLGETPROGRAMINFOLOGPROC, GetProgramInfoLog)                       \
+    X(PFNGLUSEPROGRAMPROC, UseProgram) X(PFNGLGETUNIFORMLOCATIONPROC, GetUniformLocation)                         \
+    X(PFNGLBINDATTRIBLOCATIONPROC, BindAttribLocation) X(PFNGLUNIFORMMATRIX4FVPROC, UniformMatrix4fv)              \
+    X(PFNGLUNIFORM3FVPROC, Uniform3fv) X(PFNGLUNIFORM4FVPROC, Uniform4fv) X(PFNGLUNIFORM1FPROC, Uniform1f)         \
+    X(PFNGLUNIFORM1IPROC, Uniform1i)                                                                               \
+    X(PFNGLGENFRAMEBUFFERSPROC, GenFramebuffers) X(PFNGLDELETEFRAMEBUFFERSPROC, DeleteFramebuffers)                \
+    X(PFNGLBINDFRAMEBUFFERPROC, BindFramebuffer) X(PFNGLFRAMEBUFFERRENDERBUFFERPROC, FramebufferRenderbuffer)      \
+    X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus) X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)        \
+    X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers) X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)            \
+    X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                                                 \
+    X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)
+
+struct gl_api {
+#define MDMP_GL_MEMBER(type, name) type name = nullptr;
+    MDMP_GL_FUNCTIONS(MDMP_GL_MEMBER)
+#undef MDMP_GL_MEMBER
+};
+
+// Loads every entry point of the current context; throws mdmp::error naming the first missing one.
+gl_api load_gl_api();
+// Throws mdmp::error "GL error 0x0502 (GL_INVALID_OPERATION) after WHAT" when glGetError reports one.
+void check_gl(const gl_api & gl, const char * what);
+
+// A move-only GL name with its delete function; 0 means empty.
+template <class Tag> class gl_handle {
+public:
+    gl_handle() = default;
+    gl_handle(const gl_api * gl, GLuint id) : gl_(gl), id_(id) {}
+    gl_handle(gl_handle && o) noexcept : gl_(o.gl_), id_(std::exchange(o.id_, 0)) {}
+    gl_handle & operator=(gl_handle && o) noexcept {
+        if (this != &o) {
+            reset();
+            gl_ = o.gl_;
+            id_ = std::exchange(o.id_, 0);
+        }
+        return *this;
+    }
+    gl_handle(const gl_handle &) = delete;
+    gl_handle & operator=(const gl_handle &) = delete;
+    ~gl_handle() { reset(); }
+    GLuint id() const { return id_; }
+    void reset() {
+        if (id_ != 0 && gl_) Tag::destroy(*gl_, id_);
+        id_ = 0;
+    }
+
+private:
+    const gl_api * gl_ = nullptr;
+    GLuint id_ = 0;
+};
+
+struct buffer_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteBuffers(1, &id); } };
+struct vertex_array_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteVertexArrays(1, &id); } };
+struct program_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteProgram(id); } };
+struct shader_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteShader(id); } };
+struct framebuffer_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteFramebuffers(1, &id); } };
+struct renderbuffer_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteRenderbuffers(1, &id); } };
+using gl_buffer = gl_handle<buffer_tag>;
+using gl_vertex_array = gl_handle<vertex_array_tag>;
+using gl_program = gl_handle<program_tag>;
+using gl_shader = gl_handle<shader_tag>;
+using gl_framebuffer = gl_handle<framebuffer_tag>;
+using gl_renderbuffer = gl_handle<renderbuffer_tag>;
+
+inline gl_buffer make_buffer(const gl_api & g) { GLuint id = 0; g.GenBuffers(1, &id); return {&g, id}; }
+inline gl_vertex_array make_vertex_array(const gl_api & g) { GLuint id = 0; g.GenVertexArrays(1, &id); return {&g, id}; }
+inline gl_framebuffer make_framebuffer(const gl_api & g) { GLuint id = 0; g.GenFramebuffers(1, &id); return {&g, id}; }
+inline gl_renderbuffer make_renderbuffer(const gl_api & g) { GLuint id = 0; g.GenRenderbuffers(1, &id); return {&g, id}; }
+
+} // namespace mdmp::render

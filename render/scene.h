@@ -1,0 +1,80 @@
+// What one frame shows, as plain data with no GL, engine or virtual types (like ImDrawData): the GL backend
+// (render/renderer.h) draws it, the text compositor (render/text.h) writes its overlays, and
+// render/build-scene.h makes one from a results file.
+//
+//   scene s;
+//   s.skeletons.push_back({joints_22x3, palette_gt(), 1.0f});
+//   s.spheres.push_back({{0, 1, 0}, 0.1f, {0.2f, 0.8f, 0.9f, 0.25f}});
+//   s.camera = look_at({0, 1.5f, 4}, {0, 1, 0});
+#pragma once
+#include <array>
+#include <string>
+#include <vector>
+
+namespace mdmp::render {
+
+using vec3 = std::array<float, 3>;
+using rgba = std::array<float, 4>; // linear 0..1, straight (not premultiplied) alpha
+
+// One drawn skeleton: 22 joints in world space (metres, Y up) and a colour per kinematic chain
+// (skeleton::chains order: right leg, left leg, spine, right arm, left arm).
+struct skeleton_draw {
+    std::array<vec3, 22> joints{};
+    std::array<rgba, 5> chain_colors{};
+    float joint_radius_m = 0.035f;  // 0: bones only (faint repetitions)
+    float bone_radius_m = 0.022f;
+    bool detailed = true;  // false: coarse meshes (faint repetitions, ghosts)
+};
+
+// A translucent (or opaque when alpha = 1) sphere, e.g. a presence zone.
+struct sphere_draw {
+    vec3 center{};
+    float radius_m = 0.1f;
+    rgba color{0.3f, 0.7f, 0.9f, 0.25f};
+};
+
+// A flat segment on the floor (root trails) or any thin tube.
+struct segment_draw {
+    vec3 a{}, b{};
+    float radius_m = 0.01f;
+    rgba color{0, 0, 0, 1};
+};
+
+struct floor_desc {
+    bool visible = true;
+    float height_m = 0.0f;
+    vec3 center{};          // grid centre (x, z used)
+    float half_size_m = 5.0f;
+    float cell_m = 0.5f;
+    rgba color_a{0.86f, 0.87f, 0.89f, 1}, color_b{0.78f, 0.80f, 0.83f, 1};
+    bool contact_shadows = true; // soft dark discs under the opaque skeletons' joints
+};
+
+struct camera_desc {
+    vec3 eye{0, 1.5f, 4}, target{0, 1, 0}, up{0, 1, 0};
+    float fov_y_deg = 40.0f;
+    float near_m = 0.05f, far_m = 100.0f;
+};
+
+enum class text_anchor { top_left, top_right, bottom_left, bottom_right, top_center };
+
+struct text_overlay {
+    std::string text;        // UTF-8, one line
+    text_anchor anchor = text_anchor::top_left;
+    int line = 0;            // line index from the anchor's edge
+    float size_px = 0;       // 0: scaled from the image height
+    rgba color{0.1f, 0.1f, 0.12f, 1};
+    rgba box{0, 0, 0, 0};    // background box (alpha 0: none)
+};
+
+struct scene {
+    rgba background_top{0.95f, 0.95f, 0.96f, 1}, background_bottom{0.95f, 0.95f, 0.96f, 1}; // equal: flat, no gradient pass
+    floor_desc floor;
+    camera_desc camera;
+    std::vector<skeleton_draw> skeletons; // drawn opaque (alpha in chain colours < 1: blended, unsorted)
+    std::vector<sphere_draw> spheres;     // translucent; sorted back to front by the backend
+    std::vector<segment_draw> segments;
+    std::vector<text_overlay> texts;
+};
+
+} // namespace mdmp::render
