@@ -1,4 +1,5 @@
 // mdmp: command-line front end. Subcommands are plain functions in a table, as in ninja's tools.
+#include "app/cli-option.h"
 #include "engine/atomic-file.h"
 #include "engine/error.h"
 #include "engine/gemm.h"
@@ -52,15 +53,8 @@ args parse(int argc, char ** argv, int first, const std::vector<std::string> & f
     for (int i = first; i < argc; ++i) {
         std::string s = argv[i];
         if (s.rfind("--", 0) == 0) {
-            std::string key = s.substr(2), val;
-            const size_t eq = key.find('=');
-            if (eq != std::string::npos) {
-                val = key.substr(eq + 1);
-                key = key.substr(0, eq);
-            } else if (std::find(flags.begin(), flags.end(), key) == flags.end()) {
-                if (i + 1 >= argc) fail("option --%s needs a value", key.c_str());
-                val = argv[++i];
-            }
+            std::string key, val;
+            split_option(argc, argv, i, flags, key, val);
             a.opts.emplace_back(key, val);
         } else {
             a.pos.push_back(s);

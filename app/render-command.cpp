@@ -1,5 +1,6 @@
 // `mdmp render`: a results file to a PNG sequence, an MP4, a still or a keyframe strip, headless (EGL).
 // Registered in app/main.cpp under MDMP_HAVE_RENDER; errors are thrown and printed once by main().
+#include "app/cli-option.h"
 #include "engine/error.h"
 #include "engine/results.h"
 #include "render/build-scene.h"
@@ -89,15 +90,8 @@ int cmd_render(int argc, char ** argv) {
             input = a;
             continue;
         }
-        std::string key = a.substr(2), val;
-        const size_t eq = key.find('=');
-        if (eq != std::string::npos) {
-            val = key.substr(eq + 1);
-            key = key.substr(0, eq);
-        } else if (std::find(flags.begin(), flags.end(), key) == flags.end()) {
-            if (i + 1 >= argc) fail("option --%s needs a value", key.c_str());
-            val = argv[++i];
-        }
+        std::string key, val;
+        split_option(argc, argv, i, flags, key, val);
         if (key == "out") out = val;
         else if (key == "video") video = val;
         else if (key == "still") still = to_int(key, val);
