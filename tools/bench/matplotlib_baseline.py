@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Upstream-style matplotlib renderer of an MDMP results file, used as the speed baseline for `mdmp render`.
 
-It mirrors MDMP's plot_3d_motion_with_gt (docs: shared mdmp-reference.md §6.1 and §3.4): ground truth
+It mirrors MDMP's plot_3d_motion_with_gt (upstream data_loaders/humanml/utils/plot_script.py): ground truth
 (blue palette) and one prediction (orange palette) as 5 kinematic-chain polylines, linewidth 4, both
 scaled x1.3 and dropped to the floor; a translucent grey floor quad; 6 presence-zone spheres (joints
 0, 10, 11, 12, 20, 21; radius = mean sigma * 10/3; 20x10 parametric surfaces, cyan, alpha 0.1) on the

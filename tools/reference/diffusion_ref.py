@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Reference of upstream MDMP's diffusion sampler (diffusion/gaussian_diffusion.py,
-diffusion/respace.py, model/cfg_sampler.py), written from docs/mdmp-reference.md section 2.
+diffusion/respace.py, model/cfg_sampler.py), written from the upstream definitions.
 
 * Schedules are float64 numpy arrays, built like upstream's SpacedDiffusion (base diffusion,
   then betas recomputed from the cumulative product); see :func:`make_schedule`.

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Reference implementations for the HumanML3D 263-feature representation and MDMP's
-uncertainty indices / metrics, written from docs/mdmp-reference.md sections 3.3, 4.2, 4.3 and 5
-(shared/docs) and, where that document is silent, from the upstream HumanML3D preprocessing code
+uncertainty indices / metrics, written from the upstream MDMP scripts (uncertainty, evaluation, HumanML3D motion_process)
+and, where they are silent, from the upstream HumanML3D preprocessing code
 (EricGuo5513/HumanML3D: motion_representation.py, common/skeleton.py, common/quaternion.py).
 
 Conventions: frame-major arrays, positions in metres, Y up, 22 joints in HumanML3D/SMPL order.

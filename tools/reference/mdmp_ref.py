@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """PyTorch reference implementation of the MDMP network (upstream leob03/mdmp, model/mdmp.py
-and model/gcn.py), written from docs/mdmp-reference.md section 1.
+and model/gcn.py), written from the upstream definitions.
 
 * Module and parameter names follow upstream exactly, so ``state_dict()`` has upstream's keys
   (including the second copy of the positional table, ``embed_timestep.sequence_pos_encoder.pe``).

@@ -25,7 +25,7 @@ torch.set_num_threads(min(2, os.cpu_count() or 1))
 # schedule
 # ======================================================================================
 
-# docs/mdmp-reference.md §2.2 table (cosine, T = 50), 10 significant digits:
+# Upstream diffusion schedule values (cosine, T = 50), 10 significant digits:
 # t: (beta, alphabar, log beta, post_logvar_clipped, coef1, coef2)
 TABLE = {
     0: (0.001747513534, 0.9982524865, -6.349561339, -6.736161335, 1.0, 0.0),
