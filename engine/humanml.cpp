@@ -26,8 +26,19 @@ v3 qrot(const quat & q, const v3 & v) {
 
 quat qinv(const quat & q) { return {q.w, -q.x, -q.y, -q.z}; }
 
-// Root rotation (cos a, 0, sin a, 0) per frame and root position [T, 3] (§5.3 steps 1–3).
-void recover_root(std::span<const float> d, int T, std::vector<quat> & rot, std::vector<v3> & pos) {
+void check_size(std::span<const float> f, int frames, int width, const char * what);
+
+struct root_track {
+    std::vector<quat> rot; // (cos a, 0, sin a, 0) per frame
+    std::vector<v3> pos;   // [T, 3]
+};
+
+// Root rotation and position per frame from features [T, 263] (§5.3 steps 1–3).
+root_track recover_root(std::span<const float> d, int T, const char * what) {
+    check_size(d, T, n_feats, what);
+    root_track tr;
+    auto & rot = tr.rot;
+    auto & pos = tr.pos;
     rot.resize(size_t(T));
     pos.resize(size_t(T));
     double acc = 0;
@@ -45,6 +56,7 @@ void recover_root(std::span<const float> d, int T, std::vector<quat> & rot, std:
         az += double(r[2]);
         pos[size_t(k)] = {float(ax), d[size_t(k) * n_feats + 3], float(az)};
     }
+    return tr;
 }
 
 using m3 = std::array<std::array<float, 3>, 3>; // m[row][col]
@@ -100,10 +112,9 @@ void denormalize(std::span<float> x, std::span<const float> mean, std::span<cons
 }
 
 std::vector<float> recover_from_ric(std::span<const float> d, int T) {
-    check_size(d, T, n_feats, "recover_from_ric");
-    std::vector<quat> rot;
-    std::vector<v3> root;
-    recover_root(d, T, rot, root);
+    const root_track tr = recover_root(d, T, "recover_from_ric");
+    const auto & rot = tr.rot;
+    const auto & root = tr.pos;
     const int J = skeleton::n_joints;
     std::vector<float> out(size_t(T) * J * 3);
     for (int k = 0; k < T; ++k) {
@@ -142,10 +153,9 @@ std::array<std::array<float, 3>, skeleton::n_joints> offsets_from_positions(std:
 }
 
 std::vector<float> recover_from_rot(std::span<const float> d, int T, const std::array<std::array<float, 3>, skeleton::n_joints> & offsets) {
-    check_size(d, T, n_feats, "recover_from_rot");
-    std::vector<quat> rot;
-    std::vector<v3> root;
-    recover_root(d, T, rot, root);
+    const root_track tr = recover_root(d, T, "recover_from_rot");
+    const auto & rot = tr.rot;
+    const auto & root = tr.pos;
     const int J = skeleton::n_joints;
     std::vector<float> out(size_t(T) * J * 3);
     for (int k = 0; k < T; ++k) {

@@ -72,31 +72,24 @@ renderer::renderer(const egl_context_info & info, const renderer_options & opt) 
     cache_layer_ = !(info.gles && samples_ > 1);
     make_programs(info.gles);
 
-    // Offscreen targets: multisample colour+depth, resolved into a single-sample colour buffer.
-    fbo_ms_ = make_framebuffer(gl_);
-    color_ms_ = make_renderbuffer(gl_);
-    depth_ms_ = make_renderbuffer(gl_);
-    gl_.BindRenderbuffer(GL_RENDERBUFFER, color_ms_.id());
-    gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, opt_.width, opt_.height);
-    gl_.BindRenderbuffer(GL_RENDERBUFFER, depth_ms_.id());
-    gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH24_STENCIL8, opt_.width, opt_.height);
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_ms_.id());
-    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_ms_.id());
-    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth_ms_.id());
-    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
-        fail("the %dx%d framebuffer with %d samples is incomplete", opt_.width, opt_.height, samples_);
-    // The cached layer (background + floor): same size and samples, blitted in when the camera is unchanged.
-    fbo_layer_ = make_framebuffer(gl_);
-    color_layer_ = make_renderbuffer(gl_);
-    depth_layer_ = make_renderbuffer(gl_);
-    gl_.BindRenderbuffer(GL_RENDERBUFFER, color_layer_.id());
-    gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, opt_.width, opt_.height);
-    gl_.BindRenderbuffer(GL_RENDERBUFFER, depth_layer_.id());
-    gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH24_STENCIL8, opt_.width, opt_.height);
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_layer_.id());
-    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_layer_.id());
-    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth_layer_.id());
-    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the layer framebuffer is incomplete");
+    // Offscreen targets: multisample colour+depth, resolved into a single-sample colour buffer; and the
+    // cached layer (background + floor) of the same size and samples, blitted in when the camera is unchanged.
+    auto make_target = [&](auto & fbo, auto & color, auto & depth, const char * what) {
+        fbo = make_framebuffer(gl_);
+        color = make_renderbuffer(gl_);
+        depth = make_renderbuffer(gl_);
+        gl_.BindRenderbuffer(GL_RENDERBUFFER, color.id());
+        gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, opt_.width, opt_.height);
+        gl_.BindRenderbuffer(GL_RENDERBUFFER, depth.id());
+        gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH24_STENCIL8, opt_.width, opt_.height);
+        gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo.id());
+        gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
+        gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth.id());
+        if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
+            fail("the %dx%d %s framebuffer with %d samples is incomplete", opt_.width, opt_.height, what, samples_);
+    };
+    make_target(fbo_ms_, color_ms_, depth_ms_, "frame");
+    make_target(fbo_layer_, color_layer_, depth_layer_, "layer");
     if (samples_ > 1) {
         fbo_resolve_ = make_framebuffer(gl_);
         color_resolve_ = make_renderbuffer(gl_);
