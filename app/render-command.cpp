@@ -170,6 +170,7 @@ int cmd_render(int argc, char ** argv) {
     egl_context ctx = egl_context::create(eo);
     if (!quiet) std::fprintf(stderr, "render: %s, %dx%d, MSAA %d\n", ctx.describe().c_str(), ro.width, ro.height, std::min(std::max(ro.msaa, 1), ctx.info().max_samples));
     renderer rr(ctx.info(), ro);
+    if (!quiet) std::fprintf(stderr, "render: zones: %s\n", rr.transparency().c_str());
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<uint8_t> rgba;
 

@@ -12,6 +12,9 @@ gl_api load_gl_api() {
     if (!g.name) fail("the GL context lacks gl" #name);
     MDMP_GL_FUNCTIONS(MDMP_GL_LOAD)
 #undef MDMP_GL_LOAD
+#define MDMP_GL_LOAD_OPTIONAL(type, name) g.name = reinterpret_cast<type>(egl_context::proc_address("gl" #name));
+    MDMP_GL_OPTIONAL_FUNCTIONS(MDMP_GL_LOAD_OPTIONAL)
+#undef MDMP_GL_LOAD_OPTIONAL
     return g;
 }
 

@@ -39,11 +39,20 @@ namespace mdmp::render {
     X(PFNGLCHECKFRAMEBUFFERSTATUSPROC, CheckFramebufferStatus) X(PFNGLBLITFRAMEBUFFERPROC, BlitFramebuffer)        \
     X(PFNGLGENRENDERBUFFERSPROC, GenRenderbuffers) X(PFNGLDELETERENDERBUFFERSPROC, DeleteRenderbuffers)            \
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                                                 \
-    X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)
+    X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)                                    \
+    X(PFNGLGETSTRINGIPROC, GetStringi) X(PFNGLDRAWBUFFERSPROC, DrawBuffers) X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv) \
+    X(PFNGLSCISSORPROC, Scissor) X(PFNGLGENTEXTURESPROC, GenTextures) X(PFNGLDELETETEXTURESPROC, DeleteTextures)    \
+    X(PFNGLBINDTEXTUREPROC, BindTexture) X(PFNGLTEXIMAGE2DPROC, TexImage2D) X(PFNGLTEXPARAMETERIPROC, TexParameteri) \
+    X(PFNGLACTIVETEXTUREPROC, ActiveTexture) X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)
+
+// Entry points of later versions (GL 4.0, GLES 3.2): loaded when present, null otherwise. Mesa resolves any
+// name, so whether one may be called is decided by the context version (renderer.cpp), not by the pointer.
+#define MDMP_GL_OPTIONAL_FUNCTIONS(X) X(PFNGLBLENDFUNCIPROC, BlendFunci)
 
 struct gl_api {
 #define MDMP_GL_MEMBER(type, name) type name = nullptr;
     MDMP_GL_FUNCTIONS(MDMP_GL_MEMBER)
+    MDMP_GL_OPTIONAL_FUNCTIONS(MDMP_GL_MEMBER)
 #undef MDMP_GL_MEMBER
 };
 
@@ -86,16 +95,19 @@ struct program_tag { static void destroy(const gl_api & g, GLuint id) { g.Delete
 struct shader_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteShader(id); } };
 struct framebuffer_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteFramebuffers(1, &id); } };
 struct renderbuffer_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteRenderbuffers(1, &id); } };
+struct texture_tag { static void destroy(const gl_api & g, GLuint id) { g.DeleteTextures(1, &id); } };
 using gl_buffer = gl_handle<buffer_tag>;
 using gl_vertex_array = gl_handle<vertex_array_tag>;
 using gl_program = gl_handle<program_tag>;
 using gl_shader = gl_handle<shader_tag>;
 using gl_framebuffer = gl_handle<framebuffer_tag>;
 using gl_renderbuffer = gl_handle<renderbuffer_tag>;
+using gl_texture = gl_handle<texture_tag>;
 
 inline gl_buffer make_buffer(const gl_api & g) { GLuint id = 0; g.GenBuffers(1, &id); return {&g, id}; }
 inline gl_vertex_array make_vertex_array(const gl_api & g) { GLuint id = 0; g.GenVertexArrays(1, &id); return {&g, id}; }
 inline gl_framebuffer make_framebuffer(const gl_api & g) { GLuint id = 0; g.GenFramebuffers(1, &id); return {&g, id}; }
 inline gl_renderbuffer make_renderbuffer(const gl_api & g) { GLuint id = 0; g.GenRenderbuffers(1, &id); return {&g, id}; }
+inline gl_texture make_texture(const gl_api & g) { GLuint id = 0; g.GenTextures(1, &id); return {&g, id}; }
 
 } // namespace mdmp::render

@@ -62,7 +62,33 @@ void basis(vec3 y, vec3 & x, vec3 & z) {
     z = cross(x, y);
 }
 
+// Pixel rectangle {x, y, w, h} (GL window coordinates, bottom-up) covering every sphere, from the projected
+// corners of their bounding boxes; the whole image when a corner is behind the eye.
+std::array<int, 4> sphere_rect(const std::vector<sphere_draw> & spheres, const mat4 & vp, int w, int h) {
+    float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
+    for (const sphere_draw & d : spheres)
+        for (int k = 0; k < 8; ++k) {
+            const vec3 p = d.center + vec3{k & 1 ? d.radius_m : -d.radius_m, k & 2 ? d.radius_m : -d.radius_m, k & 4 ? d.radius_m : -d.radius_m};
+            const float cx = vp[0] * p[0] + vp[4] * p[1] + vp[8] * p[2] + vp[12];
+            const float cy = vp[1] * p[0] + vp[5] * p[1] + vp[9] * p[2] + vp[13];
+            const float cw = vp[3] * p[0] + vp[7] * p[1] + vp[11] * p[2] + vp[15];
+            if (cw <= 1e-4f) return {0, 0, w, h};
+            const float px = (cx / cw * 0.5f + 0.5f) * float(w), py = (cy / cw * 0.5f + 0.5f) * float(h);
+            lo[0] = std::min(lo[0], px), hi[0] = std::max(hi[0], px);
+            lo[1] = std::min(lo[1], py), hi[1] = std::max(hi[1], py);
+        }
+    const int x0 = std::clamp(int(std::floor(lo[0])) - 2, 0, w), x1 = std::clamp(int(std::ceil(hi[0])) + 2, 0, w);
+    const int y0 = std::clamp(int(std::floor(lo[1])) - 2, 0, h), y1 = std::clamp(int(std::ceil(hi[1])) + 2, 0, h);
+    if (x1 <= x0 || y1 <= y0) return {0, 0, 0, 0};
+    return {x0, y0, x1 - x0, y1 - y0};
+}
+
 } // namespace
+
+float oit_weight(float distance_m, float alpha) {
+    const float z = distance_m;
+    return alpha * std::clamp(10.0f / (1e-5f + std::pow(z / 5.0f, 2.0f) + std::pow(z / 200.0f, 6.0f)), 1e-2f, 3e3f);
+}
 
 renderer::renderer(const egl_context_info & info, const renderer_options & opt) : opt_(opt) {
     if (opt_.width < 2 || opt_.height < 2 || opt_.width > 8192 || opt_.height > 8192)
@@ -100,6 +126,13 @@ renderer::renderer(const egl_context_info & info, const renderer_options & opt) 
         if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the resolve framebuffer is incomplete");
     }
     check_gl(gl_, "creating the framebuffers");
+    std::string why = "turned off (renderer_options::weighted_blended_oit)";
+    oit_ = opt_.weighted_blended_oit && make_oit_targets(info.gles, why);
+    oit_one_pass_ = oit_ && opt_.oit_one_pass && gl_.BlendFunci && (info.gles ? info.major * 10 + info.minor >= 32 : info.major >= 4);
+    transparency_ = oit_ ? mdmp::format("weighted blended OIT (RGBA16F accumulation + R16F revealage, %s%s)",
+                                        oit_one_pass_ ? "one pass with glBlendFunci" : "two passes",
+                                        samples_ > 1 ? ", resolved, composited once per pixel" : "")
+                         : "sorted back-to-front blending: weighted blended OIT " + why;
 
     std::vector<float> v;
     std::vector<uint32_t> idx;
@@ -125,7 +158,7 @@ renderer::renderer(const egl_context_info & info, const renderer_options & opt) 
 }
 
 void renderer::make_programs(bool gles) {
-    const std::string prefix = gles ? "#version 300 es\nprecision highp float;\nprecision highp int;\n" : "#version 330 core\n";
+    const std::string prefix = gles ? "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;\n" : "#version 330 core\n";
     auto compile = [&](const char * name, GLenum type) {
         const char * body = shader_source(name);
         if (!body) fail("shader %s is not embedded", name);
@@ -169,7 +202,8 @@ void renderer::make_programs(bool gles) {
     };
     mesh_prog_ = link("mesh.vert", "mesh.frag", {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"});
     mesh_u_ = {uniform(mesh_prog_, "u_view_proj", "mesh.vert"), uniform(mesh_prog_, "u_eye", "mesh.frag"),
-               uniform(mesh_prog_, "u_light_dir", "mesh.frag"), uniform(mesh_prog_, "u_translucent", "mesh.frag")};
+               uniform(mesh_prog_, "u_light_dir", "mesh.frag"), uniform(mesh_prog_, "u_translucent", "mesh.frag"),
+               uniform(mesh_prog_, "u_oit", "mesh.frag")};
     floor_prog_ = link("floor.vert", "floor.frag", {"a_position"});
     floor_u_ = {uniform(floor_prog_, "u_view_proj", "floor.vert"), uniform(floor_prog_, "u_floor", "floor.vert"),
                 uniform(floor_prog_, "u_cell", "floor.frag"),      uniform(floor_prog_, "u_color_a", "floor.frag"),
@@ -180,6 +214,78 @@ void renderer::make_programs(bool gles) {
     background_prog_ = link("background.vert", "background.frag", {});
     bg_top_ = uniform(background_prog_, "u_top", "background.frag");
     bg_bottom_ = uniform(background_prog_, "u_bottom", "background.frag");
+    composite_prog_ = link("background.vert", "oit-composite.frag", {});
+    composite_accum_ = uniform(composite_prog_, "u_accum", "oit-composite.frag");
+    composite_reveal_ = uniform(composite_prog_, "u_reveal", "oit-composite.frag");
+}
+
+bool renderer::make_oit_targets(bool gles, std::string & why) {
+    if (gles) {
+        // GLES 3 renders to half floats only with one of these.
+        GLint n = 0;
+        gl_.GetIntegerv(GL_NUM_EXTENSIONS, &n);
+        bool half_float = false;
+        for (GLint i = 0; i < n; ++i) {
+            const char * e = reinterpret_cast<const char *>(gl_.GetStringi(GL_EXTENSIONS, GLuint(i)));
+            if (e && (std::string(e) == "GL_EXT_color_buffer_float" || std::string(e) == "GL_EXT_color_buffer_half_float")) half_float = true;
+        }
+        if (!half_float) {
+            why = "needs GL_EXT_color_buffer_float or GL_EXT_color_buffer_half_float, which this GLES context lacks";
+            return false;
+        }
+    }
+    auto texture = [&](gl_texture & t, GLenum internal, GLenum format) {
+        t = make_texture(gl_);
+        gl_.BindTexture(GL_TEXTURE_2D, t.id());
+        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        gl_.TexImage2D(GL_TEXTURE_2D, 0, GLint(internal), opt_.width, opt_.height, 0, format, GL_HALF_FLOAT, nullptr);
+        gl_.BindTexture(GL_TEXTURE_2D, 0);
+    };
+    auto complete = [&](const gl_framebuffer & f) {
+        gl_.BindFramebuffer(GL_FRAMEBUFFER, f.id());
+        return gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) == GL_FRAMEBUFFER_COMPLETE;
+    };
+    texture(accum_tex_, GL_RGBA16F, GL_RGBA);
+    texture(reveal_tex_, GL_R16F, GL_RED);
+    fbo_oit_ = make_framebuffer(gl_);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_oit_.id());
+    if (samples_ > 1) {
+        accum_ms_ = make_renderbuffer(gl_);
+        reveal_ms_ = make_renderbuffer(gl_);
+        gl_.BindRenderbuffer(GL_RENDERBUFFER, accum_ms_.id());
+        gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA16F, opt_.width, opt_.height);
+        gl_.BindRenderbuffer(GL_RENDERBUFFER, reveal_ms_.id());
+        gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_R16F, opt_.width, opt_.height);
+        gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, accum_ms_.id());
+        gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, reveal_ms_.id());
+    } else {
+        gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, accum_tex_.id(), 0);
+        gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, reveal_tex_.id(), 0);
+    }
+    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth_ms_.id());
+    const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    gl_.DrawBuffers(2, both);
+    bool ok = complete(fbo_oit_);
+    if (ok && samples_ > 1) {
+        fbo_accum_ = make_framebuffer(gl_);
+        gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_accum_.id());
+        gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, accum_tex_.id(), 0);
+        fbo_reveal_ = make_framebuffer(gl_);
+        gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_reveal_.id());
+        gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, reveal_tex_.id(), 0);
+        ok = complete(fbo_accum_) && complete(fbo_reveal_);
+    }
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    const GLenum err = gl_.GetError(); // e.g. more samples than the float formats allow: fall back, do not fail
+    if (ok && err == GL_NO_ERROR) return true;
+    why = mdmp::format("is unavailable: the half-float targets with %d sample(s) %s", samples_,
+                       err != GL_NO_ERROR ? mdmp::format("raised GL error 0x%04x", unsigned(err)).c_str() : "are incomplete");
+    fbo_oit_.reset(), fbo_accum_.reset(), fbo_reveal_.reset();
+    accum_ms_.reset(), reveal_ms_.reset(), accum_tex_.reset(), reveal_tex_.reset();
+    return false;
 }
 
 void renderer::make_mesh(mesh & m, const std::vector<float> & vertices, const std::vector<uint32_t> & indices) {
@@ -378,43 +484,124 @@ void renderer::draw(const scene & s) {
     draw_instances(cylinder_fine_, scratch_[2]);
     draw_instances(cylinder_coarse_, scratch_[3]);
 
-    // Translucent spheres, sorted back to front (instances rasterise in order); front faces only, no depth writes.
-    if (!s.spheres.empty()) {
-        std::vector<std::pair<float, size_t>> order;
-        const vec3 fwd = normalize(s.camera.target - s.camera.eye);
-        for (size_t i = 0; i < s.spheres.size(); ++i) order.push_back({-dot(s.spheres[i].center - s.camera.eye, fwd), i});
-        std::stable_sort(order.begin(), order.end(), [](const auto & a, const auto & b) { return a.first < b.first; });
-        auto & inst = scratch_[0];
-        inst.clear();
-        for (const auto & o : order) {
-            const sphere_draw & d = s.spheres[o.second];
-            inst.push_back(sphere(d.center, d.radius_m, d.color));
-        }
-        gl_.Enable(GL_BLEND);
-        gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-        gl_.DepthMask(GL_FALSE);
-        gl_.Enable(GL_CULL_FACE);
-        gl_.CullFace(GL_BACK);
-        gl_.Uniform1f(mesh_u_.translucent, 1.0f);
-        draw_instances(sphere_zone_, inst);
-        gl_.DepthMask(GL_TRUE);
-        gl_.Disable(GL_BLEND);
-        gl_.Disable(GL_CULL_FACE);
-    }
+    const std::array<int, 4> oit_rect = draw_translucent(s, vp);
+    resolve_and_composite(oit_rect);
     gl_.BindVertexArray(0);
     check_gl(gl_, "drawing the scene");
 }
 
-void renderer::read_rgba(std::vector<uint8_t> & out) {
-    out.resize(size_t(opt_.width) * size_t(opt_.height) * 4);
-    GLuint read_fbo = fbo_ms_.id();
+std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) {
+    if (s.spheres.empty()) return {0, 0, 0, 0};
+    // Sorted blending needs the spheres back to front (instances rasterise in order); OIT takes them as given.
+    std::vector<std::pair<float, size_t>> order;
+    const vec3 fwd = normalize(s.camera.target - s.camera.eye);
+    for (size_t i = 0; i < s.spheres.size(); ++i) order.push_back({oit_ ? float(i) : -dot(s.spheres[i].center - s.camera.eye, fwd), i});
+    std::stable_sort(order.begin(), order.end(), [](const auto & a, const auto & b) { return a.first < b.first; });
+    auto & inst = scratch_[0];
+    inst.clear();
+    for (const auto & o : order) {
+        const sphere_draw & d = s.spheres[o.second];
+        instance i{};
+        set(i.origin, d.center);
+        set(i.ax, {d.radius_m, 0, 0});
+        set(i.ay, {0, d.radius_m, 0});
+        set(i.az, {0, 0, d.radius_m});
+        std::copy(d.color.begin(), d.color.end(), i.color);
+        inst.push_back(i);
+    }
+    // Front faces only, depth-tested against the opaque geometry, no depth writes.
+    gl_.DepthMask(GL_FALSE);
+    gl_.Enable(GL_CULL_FACE);
+    gl_.CullFace(GL_BACK);
+    gl_.Enable(GL_BLEND);
+    gl_.Uniform1f(mesh_u_.translucent, 1.0f);
+    std::array<int, 4> rect{0, 0, 0, 0};
+    if (!oit_) {
+        gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+        draw_instances(sphere_zone_, inst);
+    } else if ((rect = sphere_rect(s.spheres, vp, opt_.width, opt_.height))[2] > 0) {
+        // Accumulation: sum of (premultiplied colour, alpha) * w; revealage: product of (1 - alpha). Both are
+        // sums and products, so the result does not depend on the order the fragments arrive in.
+        gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo_oit_.id());
+        gl_.Enable(GL_SCISSOR_TEST);
+        gl_.Scissor(rect[0], rect[1], rect[2], rect[3]);
+        const float zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
+        gl_.ClearBufferfv(GL_COLOR, 0, zero);
+        gl_.ClearBufferfv(GL_COLOR, 1, one);
+        gl_.Uniform1f(mesh_u_.oit, 1.0f);
+        if (oit_one_pass_) {
+            gl_.BlendFunci(0, GL_ONE, GL_ONE);
+            gl_.BlendFunci(1, GL_ZERO, GL_ONE_MINUS_SRC_COLOR);
+            draw_instances(sphere_zone_, inst);
+        } else { // one blend function for all targets: each target in its own pass
+            const GLenum first[2] = {GL_COLOR_ATTACHMENT0, GL_NONE}, second[2] = {GL_NONE, GL_COLOR_ATTACHMENT1}, both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+            gl_.DrawBuffers(2, first);
+            gl_.BlendFunc(GL_ONE, GL_ONE);
+            draw_instances(sphere_zone_, inst);
+            gl_.DrawBuffers(2, second);
+            gl_.BlendFunc(GL_ZERO, GL_ONE_MINUS_SRC_COLOR);
+            draw_instances(sphere_zone_, inst);
+            gl_.DrawBuffers(2, both);
+        }
+        gl_.Uniform1f(mesh_u_.oit, 0.0f);
+        gl_.Disable(GL_SCISSOR_TEST);
+    }
+    gl_.DepthMask(GL_TRUE);
+    gl_.Disable(GL_BLEND);
+    gl_.Disable(GL_CULL_FACE);
+    return rect;
+}
+
+void renderer::resolve_and_composite(const std::array<int, 4> & r) {
+    GLuint final_fbo = fbo_ms_.id();
     if (samples_ > 1) {
         gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_ms_.id());
         gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_resolve_.id());
         gl_.BlitFramebuffer(0, 0, opt_.width, opt_.height, 0, 0, opt_.width, opt_.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        read_fbo = fbo_resolve_.id();
+        final_fbo = fbo_resolve_.id();
     }
-    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, read_fbo);
+    if (r[2] <= 0) return;
+    // MSAA: accumulation and revealage are resolved (averaged over the samples) and composited once per
+    // pixel over the resolved opaque image. The composite is a linear blend, so this equals compositing every
+    // sample with the pixel's averaged OIT terms; it works on GLES 3.0 (no per-sample shading or MS textures).
+    const int x0 = r[0], y0 = r[1], x1 = r[0] + r[2], y1 = r[1] + r[3];
+    if (samples_ > 1) {
+        gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, fbo_oit_.id());
+        gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
+        gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_accum_.id());
+        gl_.BlitFramebuffer(x0, y0, x1, y1, x0, y0, x1, y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        gl_.ReadBuffer(GL_COLOR_ATTACHMENT1);
+        gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, fbo_reveal_.id());
+        gl_.BlitFramebuffer(x0, y0, x1, y1, x0, y0, x1, y1, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        gl_.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    }
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, final_fbo);
+    gl_.Enable(GL_SCISSOR_TEST);
+    gl_.Scissor(x0, y0, r[2], r[3]);
+    gl_.Disable(GL_DEPTH_TEST);
+    gl_.Enable(GL_BLEND);
+    // colour = average colour * (1 - revealage) + opaque * revealage; the destination alpha is kept.
+    gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    gl_.UseProgram(composite_prog_.id());
+    gl_.ActiveTexture(GL_TEXTURE0);
+    gl_.BindTexture(GL_TEXTURE_2D, accum_tex_.id());
+    gl_.ActiveTexture(GL_TEXTURE1);
+    gl_.BindTexture(GL_TEXTURE_2D, reveal_tex_.id());
+    gl_.Uniform1i(composite_accum_, 0);
+    gl_.Uniform1i(composite_reveal_, 1);
+    gl_.BindVertexArray(empty_vao_.id());
+    gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+    gl_.BindTexture(GL_TEXTURE_2D, 0);
+    gl_.ActiveTexture(GL_TEXTURE0);
+    gl_.BindTexture(GL_TEXTURE_2D, 0);
+    gl_.Disable(GL_BLEND);
+    gl_.Disable(GL_SCISSOR_TEST);
+    gl_.Enable(GL_DEPTH_TEST);
+}
+
+void renderer::read_rgba(std::vector<uint8_t> & out) {
+    out.resize(size_t(opt_.width) * size_t(opt_.height) * 4);
+    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, samples_ > 1 ? fbo_resolve_.id() : fbo_ms_.id());
     gl_.PixelStorei(GL_PACK_ALIGNMENT, 1);
     gl_.ReadPixels(0, 0, opt_.width, opt_.height, GL_RGBA, GL_UNSIGNED_BYTE, out.data());
     check_gl(gl_, "reading the frame back");

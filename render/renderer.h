@@ -1,5 +1,7 @@
 // The GL backend: draws a render::scene into an offscreen framebuffer (MSAA resolved by a blit) and reads
 // the pixels back. Needs a current context (render/egl-context.h); owns every GL object it makes.
+// Translucent spheres use weighted blended order-independent transparency (McGuire & Bavoil 2013) where
+// the context renders to half-float targets, else back-to-front sorted blending; transparency() says which.
 //
 //   egl_context ctx = egl_context::create({});
 //   renderer r(ctx.info(), {.width = 1280, .height = 720, .msaa = 4});
@@ -7,9 +9,12 @@
 #pragma once
 #include "render/egl-context.h"
 #include "render/gl.h"
+#include "render/math.h"
 #include "render/scene.h"
 
+#include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace mdmp::render {
@@ -18,7 +23,13 @@ struct renderer_options {
     int width = 1280;  // pixels
     int height = 720;  // pixels
     int msaa = 4;      // samples; 1 (or 0) disables MSAA; clamped to GL_MAX_SAMPLES
+    bool weighted_blended_oit = true; // false: translucent spheres sorted back to front (also the fallback)
+    bool oit_one_pass = true;         // false: the two-pass OIT of contexts without glBlendFunci (GL 3.3, GLES 3.0)
 };
+
+// The weight of a translucent fragment at a distance from the eye in weighted blended OIT (McGuire & Bavoil
+// 2013, eq. 10 with z in metres), as shaders/mesh.frag computes it; exposed for tests.
+float oit_weight(float distance_m, float alpha);
 
 class renderer {
 public:
@@ -26,13 +37,15 @@ public:
     renderer(const renderer &) = delete;
     renderer & operator=(const renderer &) = delete;
 
-    void draw(const scene & s);
-    // Resolves and reads the last drawn frame: width*height*4 bytes, bottom row first.
+    void draw(const scene & s); // opaque pass, translucent pass, MSAA resolve, OIT composite
+    // Reads the last drawn frame (draw() resolved MSAA and composited the OIT): width*height*4 bytes, bottom row first.
     void read_rgba(std::vector<uint8_t> & out);
 
     int width() const { return opt_.width; }
     int height() const { return opt_.height; }
     int samples() const { return samples_; }
+    // How translucent spheres are drawn: "weighted blended OIT (...)" or "sorted blending (reason)".
+    const std::string & transparency() const { return transparency_; }
 
 private:
     struct mesh {
@@ -52,6 +65,21 @@ private:
     int samples_ = 1;
     bool cache_layer_ = true; // GLES cannot blit into a multisample framebuffer: draws the layer every frame
     void draw_layer(const scene & s, const float * view_proj, GLuint fbo); // background + floor
+    bool make_oit_targets(bool gles, std::string & why);
+    // Sorted blending into the frame, or OIT accumulation; returns the accumulated rectangle (w = 0: none).
+    std::array<int, 4> draw_translucent(const scene & s, const mat4 & view_proj);
+    void resolve_and_composite(const std::array<int, 4> & oit_rect);
+
+    // Weighted blended OIT: accumulation (RGBA16F: sum of premultiplied colour * w, alpha * w) and revealage
+    // (R16F: product of 1 - alpha) share the frame's depth; with MSAA they are multisample renderbuffers
+    // resolved into the textures the composite pass reads, else the textures themselves.
+    bool oit_ = false, oit_one_pass_ = false;
+    std::string transparency_;
+    gl_framebuffer fbo_oit_, fbo_accum_, fbo_reveal_;
+    gl_renderbuffer accum_ms_, reveal_ms_;
+    gl_texture accum_tex_, reveal_tex_;
+    gl_program composite_prog_;
+    GLint composite_accum_ = -1, composite_reveal_ = -1;
 
     gl_framebuffer fbo_ms_, fbo_resolve_, fbo_layer_;
     gl_renderbuffer color_ms_, depth_ms_, color_resolve_, color_layer_, depth_layer_;
@@ -60,7 +88,7 @@ private:
     gl_vertex_array empty_vao_;
     mesh sphere_zone_, sphere_fine_, sphere_coarse_, cylinder_fine_, cylinder_coarse_, floor_quad_;
     struct {
-        GLint view_proj, eye, light_dir, translucent;
+        GLint view_proj, eye, light_dir, translucent, oit;
     } mesh_u_{};
     struct {
         GLint view_proj, floor, cell, color_a, color_b, background;

@@ -16,6 +16,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <dlfcn.h>
@@ -263,6 +264,96 @@ TEST_F(Render, PrefixTagFlipsAtThePrefixFrame) {
     };
     EXPECT_EQ(orange_in_corner(7), 0);
     EXPECT_GT(orange_in_corner(8), 100);
+}
+
+// Two translucent spheres on the camera axis, the near one smaller, over a flat background without floor.
+scene two_spheres_on_axis(const rgba & near_color, const rgba & far_color) {
+    scene s;
+    s.floor.visible = false;
+    s.camera.eye = {0, 0, 5};
+    s.camera.target = {0, 0, 0};
+    s.camera.near_m = 0.5f;
+    s.camera.far_m = 20.0f;
+    s.spheres.push_back({{0, 0, 1}, 0.3f, near_color});  // front surface 3.7 m from the eye
+    s.spheres.push_back({{0, 0, -1}, 1.0f, far_color});  // front surface 5.0 m from the eye
+    return s;
+}
+
+// What shaders/mesh.frag gives a translucent sphere where it faces the eye: colour and alpha.
+void shade_facing(const rgba & c, vec3 & out_rgb, float & out_alpha) {
+    const vec3 n{0, 0, 1}, l = normalize(vec3{0.35f, 0.9f, 0.45f}), h = normalize(l + n);
+    const float diff = std::max(dot(n, l), 0.0f), spec = std::pow(std::max(dot(n, h), 0.0f), 48.0f);
+    for (int k = 0; k < 3; ++k) out_rgb[size_t(k)] = c[size_t(k)] * (0.75f + 0.35f * diff) + 0.15f * spec;
+    out_alpha = std::clamp(c[3] * 0.55f, 0.0f, 0.85f); // rim term 0 where the surface faces the eye
+}
+
+TEST_F(Render, OverlappingZonesDoNotDependOnSubmissionOrder) {
+    scene s = two_spheres_on_axis({0.9f, 0.15f, 0.1f, 0.6f}, {0.1f, 0.3f, 0.9f, 0.6f});
+    s.spheres[0].center = {-0.25f, 0.1f, 0.8f}; // overlapping, off-centre: silhouettes cross inside the image
+    s.spheres[0].radius_m = 0.6f;
+    scene swapped = s;
+    std::swap(swapped.spheres[0], swapped.spheres[1]);
+    for (int msaa : {1, 4})
+        for (bool one_pass : {true, false}) {
+            renderer r(ctx_.info(), {96, 64, msaa, true, one_pass});
+            ASSERT_NE(r.transparency().find("weighted blended OIT"), std::string::npos) << r.transparency();
+            std::vector<uint8_t> a, b;
+            r.draw(s);
+            r.read_rgba(a);
+            r.draw(swapped);
+            r.read_rgba(b);
+            // Sums and products commute, but each blend rounds to half floats, so the order can move the
+            // last bit: at most 1/255, and only in a few pixels where the spheres overlap.
+            int max_diff = 0, n_diff = 0;
+            for (size_t i = 0; i < a.size(); ++i) {
+                const int d = std::abs(int(a[i]) - int(b[i]));
+                max_diff = std::max(max_diff, d);
+                n_diff += d > 0;
+            }
+            const char * how = one_pass ? ", one pass" : ", two passes";
+            EXPECT_LE(max_diff, 1) << "MSAA " << msaa << how << ": the order of the spheres changed the image";
+            EXPECT_LE(n_diff, int(a.size() / 100)) << "MSAA " << msaa << how;
+        }
+}
+
+TEST_F(Render, OitCompositeMatchesTheWeightedBlendedFormula) {
+    // Where both spheres face the eye (the centre pixel of an odd-sized image): colours and alphas follow
+    // from mesh.frag, weights from render::oit_weight, and the composite from McGuire & Bavoil (2013):
+    // background * prod(1 - a_i) + (sum c_i a_i w_i / sum a_i w_i) * (1 - prod(1 - a_i)).
+    const rgba near_c{0.9f, 0.15f, 0.1f, 1.0f}, far_c{0.1f, 0.3f, 0.9f, 1.0f};
+    const scene s = two_spheres_on_axis(near_c, far_c);
+    vec3 cn, cf;
+    float an = 0, af = 0;
+    shade_facing(near_c, cn, an);
+    shade_facing(far_c, cf, af);
+    const float wn = oit_weight(3.7f, an), wf = oit_weight(5.0f, af), reveal = (1 - an) * (1 - af);
+    const float bg[3] = {std::round(s.background_bottom[0] * 255) / 255, std::round(s.background_bottom[1] * 255) / 255,
+                         std::round(s.background_bottom[2] * 255) / 255};
+    float oit[3], over[3];
+    for (int k = 0; k < 3; ++k) {
+        const float avg = (cn[size_t(k)] * an * wn + cf[size_t(k)] * af * wf) / (an * wn + af * wf);
+        oit[k] = 255 * (bg[k] * reveal + avg * (1 - reveal));
+        over[k] = 255 * (an * cn[size_t(k)] + (1 - an) * (af * cf[size_t(k)] + (1 - af) * bg[k])); // sorted "over"
+    }
+    // The case discriminates: OIT and sorted blending differ here by more than the tolerance below.
+    EXPECT_GT(std::max({std::fabs(oit[0] - over[0]), std::fabs(oit[1] - over[1]), std::fabs(oit[2] - over[2])}), 5.0f);
+    constexpr int size = 65; // odd: the centre pixel's centre is on the camera axis
+    auto centre = [&](const renderer_options & o) {
+        renderer r(ctx_.info(), o);
+        r.draw(s);
+        std::vector<uint8_t> rgba;
+        r.read_rgba(rgba);
+        const uint8_t * p = &rgba[(size_t(size / 2) * size + size / 2) * 4];
+        return std::array<int, 3>{p[0], p[1], p[2]};
+    };
+    for (int msaa : {1, 4})
+        for (bool one_pass : {true, false}) {
+            const std::array<int, 3> got = centre({size, size, msaa, true, one_pass});
+            for (int k = 0; k < 3; ++k)
+                EXPECT_NEAR(got[size_t(k)], oit[k], 1.5) << "channel " << k << ", MSAA " << msaa << (one_pass ? ", one pass" : ", two passes");
+        }
+    const std::array<int, 3> sorted = centre({size, size, 4, false, true});
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(sorted[size_t(k)], over[k], 1.5) << "sorted blending, channel " << k;
 }
 
 TEST(RenderScene, AutoFrameKeepsEveryJointInside) {
