@@ -25,6 +25,8 @@ constexpr rgba zone_color = {0.10f, 0.62f, 0.82f, 0.20f};
 constexpr rgba zone_outside_color = {0.92f, 0.12f, 0.12f, 0.32f};
 constexpr rgba tag_observed_box = {0.30f, 0.32f, 0.37f, 0.92f};
 constexpr rgba tag_predicted_box = {0.90f, 0.42f, 0.10f, 0.92f};
+constexpr rgba tag_box = {0.86f, 0.87f, 0.89f, 0.92f};   // behind the whole "observed | predicted" tag
+constexpr rgba tag_dimmed = {0.52f, 0.54f, 0.58f, 1};     // the inactive word and the bar
 constexpr rgba white = {1, 1, 1, 1};
 
 palette pale(const palette & p, float amount, rgba toward = {0.95f, 0.95f, 0.96f, 1}) {
@@ -259,6 +261,14 @@ void base_scene(scene & s, const clip & c, const scene_options & opt, const came
 
 } // namespace
 
+text_overlay phase_tag(bool observed, float size_px) {
+    text_overlay t{std::string(phase_tag_text), text_anchor::top_right, 0, size_px, tag_dimmed, tag_box};
+    const size_t bar = t.text.find(" | ");
+    // The active word: bold white on its phase's colour; the other word and the bar stay dimmed.
+    t.spans.push_back(observed ? text_span{0, bar, white, tag_observed_box, true} : text_span{bar + 3, t.text.size(), white, tag_predicted_box, true});
+    return t;
+}
+
 scene frame_scene(const clip & c, const scene_options & opt, int frame) {
     if (frame < 0 || frame >= c.frames) fail("%s: frame %d is outside the clip (0..%d)", c.where.c_str(), frame, c.frames - 1);
     scene s;
@@ -321,7 +331,7 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
         const float px = std::max(float(opt.height) / 28.0f, 10.0f);
         s.texts.push_back({c.r.text.empty() ? "(no text prompt)" : "\u201c" + c.r.text + "\u201d", text_anchor::top_left, 0, px * 1.1f});
         s.texts.push_back({mdmp::format("frame %d / %d   %.2f s", frame, c.frames, double(float(frame) / c.r.fps)), text_anchor::top_left, 1, px * 0.85f});
-        s.texts.push_back({observed ? "OBSERVED" : "PREDICTED", text_anchor::top_right, 0, px, white, observed ? tag_observed_box : tag_predicted_box});
+        s.texts.push_back(phase_tag(observed, px));
         s.texts.push_back({mdmp::format("predicted from frame %d", c.r.prefix_frames),
                            text_anchor::top_right, 1, px * 0.7f, {0.35f, 0.35f, 0.4f, 1}});
         const float e = mpjpe_mm_at(c, opt, frame);

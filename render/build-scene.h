@@ -56,6 +56,11 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame);
 // N keyframes, evenly spaced, in one image; later poses drawn stronger (the paper's figures).
 scene strip_scene(const clip & c, const scene_options & opt, int n_keyframes);
 
+// The phase tag in the top-right corner: "observed | predicted" with the current phase's word bold on its
+// colour (grey while observed, orange from the prefix frame on) and the other word dimmed.
+inline constexpr const char * phase_tag_text = "observed | predicted";
+text_overlay phase_tag(bool observed, float size_px);
+
 // The highlighted skeleton (mean or chosen repetition) at a frame.
 std::array<vec3, 22> highlighted_joints(const clip & c, const scene_options & opt, int frame);
 // Zone radius of joint j at a frame, metres (0 when zones are off).

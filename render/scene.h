@@ -58,6 +58,14 @@ struct camera_desc {
 
 enum class text_anchor { top_left, top_right, bottom_left, bottom_right, top_center };
 
+// A byte range of text_overlay::text drawn in its own colour, box and weight (the active word of a tag).
+struct text_span {
+    size_t begin = 0, end = 0;  // bytes of the overlay's text
+    rgba color{1, 1, 1, 1};
+    rgba box{0, 0, 0, 0};       // behind the span (alpha 0: none), over the overlay's box
+    bool bold = false;          // emboldened outlines (synthetic bold)
+};
+
 struct text_overlay {
     std::string text;        // UTF-8, one line
     text_anchor anchor = text_anchor::top_left;
@@ -65,6 +73,7 @@ struct text_overlay {
     float size_px = 0;       // 0: scaled from the image height
     rgba color{0.1f, 0.1f, 0.12f, 1};
     rgba box{0, 0, 0, 0};    // background box (alpha 0: none)
+    std::vector<text_span> spans{}; // parts drawn differently; the rest of the text uses color
 };
 
 struct scene {

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace cv { class Mat; }
@@ -25,19 +26,19 @@ public:
     text_renderer & operator=(const text_renderer &) = delete;
 
     void draw(cv::Mat & bgr, const std::vector<text_overlay> & texts);
-    // Width in pixels of a line at a pixel size.
-    int measure(const std::string & utf8, int size_px);
+    // Width in pixels of a line at a pixel size (spans of bold text as drawn).
+    int measure(const std::string & utf8, int size_px, const std::vector<text_span> & spans = {});
 
 private:
     struct glyph {
         int w = 0, h = 0, left = 0, top = 0, advance = 0;
         std::vector<uint8_t> alpha;
     };
-    const glyph & get(uint32_t codepoint, int size_px);
+    const glyph & get(uint32_t codepoint, int size_px, bool bold);
 
     struct ft;
     std::unique_ptr<ft> ft_;
-    std::map<std::pair<uint32_t, int>, glyph> cache_;
+    std::map<std::tuple<uint32_t, int, bool>, glyph> cache_;
 };
 
 } // namespace mdmp::render

@@ -9,6 +9,7 @@
 #include "render/frame-writer.h"
 #include "render/math.h"
 #include "render/renderer.h"
+#include "render/text.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -242,28 +243,49 @@ TEST_F(Render, PrefixTagFlipsAtThePrefixFrame) {
     scene_options so = small_options();
     so.width = 320, so.height = 180;
     const clip c = prepare_clip(r, "demo", so);
-    auto has = [](const scene & s, const char * t) {
+    text_renderer tr(default_font_path());
+    for (int f : {7, 8}) {
+        const bool observed = f < 8;
+        const scene s = frame_scene(c, so, f);
+        // In the scene: one tag with both words, the current one highlighted (bold on its colour).
+        const text_overlay * tag = nullptr;
         for (const auto & o : s.texts)
-            if (o.text == t) return true;
-        return false;
-    };
-    EXPECT_TRUE(has(frame_scene(c, so, 7), "OBSERVED"));
-    EXPECT_FALSE(has(frame_scene(c, so, 7), "PREDICTED"));
-    EXPECT_TRUE(has(frame_scene(c, so, 8), "PREDICTED"));
-    // In pixels: the tag box in the top-right corner is orange only from the prefix frame on.
-    auto orange_in_corner = [&](int f) {
-        const cv::Mat m = draw(frame_scene(c, so, f), 320, 180);
-        const cv::Mat corner = m(cv::Rect(320 * 2 / 3, 0, 320 / 3, 30));
-        int n = 0;
-        for (int y = 0; y < corner.rows; ++y)
-            for (int x = 0; x < corner.cols; ++x) {
-                const cv::Vec3b p = corner.at<cv::Vec3b>(y, x);
-                if (int(p[2]) - int(p[0]) > 100) ++n;
-            }
-        return n;
-    };
-    EXPECT_EQ(orange_in_corner(7), 0);
-    EXPECT_GT(orange_in_corner(8), 100);
+            if (o.text == "observed | predicted") tag = &o;
+        ASSERT_NE(tag, nullptr) << "frame " << f;
+        ASSERT_EQ(tag->spans.size(), 1u);
+        const text_span & hl = tag->spans[0];
+        EXPECT_TRUE(hl.bold);
+        EXPECT_EQ(tag->text.substr(hl.begin, hl.end - hl.begin), observed ? "observed" : "predicted") << "frame " << f;
+        EXPECT_GT(hl.box[3], 0.5f);
+        // In pixels: the word left of the bar and the word right of it, laid out as text_renderer does.
+        const int size = int(std::lround(tag->size_px)), margin = std::max(4, size / 2);
+        const int x0 = 320 - margin - tr.measure(tag->text, size, tag->spans);
+        const int split = x0 + tr.measure(tag->text.substr(0, tag->text.find('|') + 1), size, tag->spans);
+        const cv::Mat m = draw(s, 320, 180);
+        struct counts { int orange = 0, dark = 0, dim = 0; };
+        auto count = [&](int xa, int xb) {
+            counts n;
+            for (int y = 0; y <= margin + size; ++y) // down to the baseline: the next line's ascenders start below
+                for (int x = std::max(xa, 0); x < std::min(xb, 320); ++x) {
+                    const cv::Vec3b p = m.at<cv::Vec3b>(y, x); // BGR
+                    const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
+                    n.orange += int(p[2]) - int(p[0]) > 100;
+                    n.dark += hi < 110 && hi - lo < 40;               // the grey "observed" box
+                    n.dim += lo >= 100 && hi <= 185 && hi - lo < 30;  // dimmed glyphs on the light tag box
+                }
+            return n;
+        };
+        const counts left = count(x0 - margin, split), right = count(split, 320);
+        if (observed) {
+            EXPECT_GT(left.dark, 100) << "the active 'observed' sits on the grey box";
+            EXPECT_EQ(left.orange + right.orange, 0) << "no orange before the prefix frame";
+            EXPECT_GT(right.dim, 15) << "'predicted' is drawn, dimmed";
+        } else {
+            EXPECT_GT(right.orange, 100) << "the active 'predicted' sits on the orange box";
+            EXPECT_EQ(left.orange + left.dark, 0) << "'observed' is no longer highlighted";
+            EXPECT_GT(left.dim, 15) << "'observed' is drawn, dimmed";
+        }
+    }
 }
 
 // Two translucent spheres on the camera axis, the near one smaller, over a flat background without floor.
