@@ -29,6 +29,7 @@ add_library(mdmp_render STATIC
   renderer.cpp
   text.cpp
   frame-writer.cpp
+  png-encoder.cpp
   build-scene.cpp
   demo-clip.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp
@@ -37,6 +38,17 @@ target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INC
 target_link_libraries(mdmp_render
   PUBLIC mdmp_engine ${OpenCV_LIBS}
   PRIVATE OpenGL::EGL Freetype::Freetype Threads::Threads)
+# PNG frames are deflated with libdeflate when it is there (libdeflate-dev, which libtiff-dev and so
+# libopencv-dev pull in); else with OpenCV's zlib encoder (render/png-encoder.h).
+find_path(MDMP_LIBDEFLATE_INCLUDE libdeflate.h)
+find_library(MDMP_LIBDEFLATE_LIBRARY deflate)
+if(MDMP_LIBDEFLATE_INCLUDE AND MDMP_LIBDEFLATE_LIBRARY)
+  target_include_directories(mdmp_render PRIVATE ${MDMP_LIBDEFLATE_INCLUDE})
+  target_link_libraries(mdmp_render PRIVATE ${MDMP_LIBDEFLATE_LIBRARY})
+  target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBDEFLATE)
+else()
+  message(STATUS "libdeflate not found: PNG frames use OpenCV's zlib encoder (slower, larger)")
+endif()
 target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 
 if(MDMP_BUILD_BENCH)

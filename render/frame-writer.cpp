@@ -2,6 +2,7 @@
 
 #include "engine/atomic-file.h"
 #include "engine/error.h"
+#include "render/png-encoder.h"
 #include "render/text.h"
 
 #include <opencv2/core.hpp>
@@ -21,10 +22,17 @@ namespace mdmp::render {
 
 namespace fs = std::filesystem;
 
+struct frame_writer::worker_state {
+    text_renderer text{default_font_path()};
+    png_encoder png;
+    cv::Mat bgr;          // reused from frame to frame
+    std::string file;     // the encoded PNG
+};
+
 frame_writer::frame_writer(const frame_output & out, int width, int height)
     : out_(out), width_(width), height_(height) {
     const int n_workers = out_.what == frame_output::kind::png_sequence ? std::clamp(out_.workers, 1, 16) : 1;
-    for (int i = 0; i < n_workers; ++i) text_.push_back(std::make_unique<text_renderer>(default_font_path()));
+    for (int i = 0; i < n_workers; ++i) state_.push_back(std::make_unique<worker_state>());
     if (out_.what == frame_output::kind::png_sequence) {
         std::error_code ec;
         fs::create_directories(out_.path, ec);
@@ -95,7 +103,7 @@ void frame_writer::run(int worker) {
         }
         cv_.notify_all();
         try {
-            write(j, *text_[size_t(worker)]);
+            write(j, *state_[size_t(worker)]);
         } catch (...) {
             std::lock_guard<std::mutex> lk(mu_);
             error_ = std::current_exception();
@@ -106,27 +114,29 @@ void frame_writer::run(int worker) {
     }
 }
 
-void frame_writer::write(job & j, text_renderer & text) {
+void frame_writer::write(job & j, worker_state & w) {
     if (j.rgba.size() != size_t(width_) * size_t(height_) * 4) fail("frame_writer: frame has the wrong size");
-    cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()), bgr;
-    cv::flip(rgba, rgba, 0);
-    cv::cvtColor(rgba, bgr, cv::COLOR_RGBA2BGR);
-    text.draw(bgr, j.texts);
+    const cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()); // top row first: no flip
+    cv::cvtColor(rgba, w.bgr, cv::COLOR_RGBA2BGR);
+    w.text.draw(w.bgr, j.texts);
     const int index = j.index;
     if (out_.what == frame_output::kind::video) {
-        if ((width_ & 1) || (height_ & 1))
-            cv::copyMakeBorder(bgr, bgr, 0, height_ & 1, 0, width_ & 1, cv::BORDER_REPLICATE);
-        video_->write(bgr);
+        if ((width_ & 1) || (height_ & 1)) {
+            cv::Mat padded;
+            cv::copyMakeBorder(w.bgr, padded, 0, height_ & 1, 0, width_ & 1, cv::BORDER_REPLICATE);
+            video_->write(padded);
+        } else {
+            video_->write(w.bgr);
+        }
     } else {
-        std::vector<uint8_t> png;
-        if (!cv::imencode(".png", bgr, png)) fail("PNG encoding failed");
+        w.png.encode(w.bgr, w.file);
         std::string path = out_.path;
         if (out_.what == frame_output::kind::png_sequence) {
             char name[32];
             std::snprintf(name, sizeof name, "frame_%05d.png", out_.first_index + index);
             path = (fs::path(out_.path) / name).string();
         }
-        write_file_atomically(path, std::string(png.begin(), png.end()));
+        write_file_atomically(path, w.file);
     }
     ++written_;
 }

@@ -1,5 +1,5 @@
 // The back end of the frame pipeline: read-back RGBA frames go through a bounded queue to one worker
-// thread that flips them, composites the text overlays (FreeType), and writes a PNG sequence, a single
+// thread that converts them to BGR, composites the text overlays (FreeType), and writes a PNG sequence, a single
 // PNG, or an MP4 (OpenCV FFmpeg, H.264 'avc1', falling back to 'mp4v'). Every output is written under a
 // temporary name and renamed when complete; an abandoned writer removes its temporary file.
 //
@@ -34,6 +34,7 @@ struct frame_output {
 };
 
 class text_renderer;
+class png_encoder;
 
 class frame_writer {
 public:
@@ -42,7 +43,7 @@ public:
     frame_writer(const frame_writer &) = delete;
     frame_writer & operator=(const frame_writer &) = delete;
 
-    // Queues one frame (width*height*4 bytes, bottom row first); blocks while 2 frames per worker are pending.
+    // Queues one frame (width*height*4 bytes RGBA, top row first, as renderer::read_rgba gives it); blocks while 2 frames per worker are pending.
     // Throws the worker's error if it has failed.
     void submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts);
     void finish();
@@ -56,12 +57,13 @@ private:
         int index = 0;
     };
     void run(int worker);
-    void write(job & j, text_renderer & text);
+    struct worker_state;
+    void write(job & j, worker_state & w);
 
     frame_output out_;
     int width_, height_;
     std::string tmp_path_, codec_;
-    std::vector<std::unique_ptr<text_renderer>> text_; // one per worker (glyph caches are not shared)
+    std::vector<std::unique_ptr<worker_state>> state_; // one per worker: glyph cache, PNG encoder, BGR scratch
     std::unique_ptr<cv::VideoWriter> video_;
     std::mutex mu_;
     std::condition_variable cv_;

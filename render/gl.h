@@ -41,7 +41,7 @@ namespace mdmp::render {
     X(PFNGLBINDRENDERBUFFERPROC, BindRenderbuffer)                                                                 \
     X(PFNGLRENDERBUFFERSTORAGEMULTISAMPLEPROC, RenderbufferStorageMultisample)                                    \
     X(PFNGLGETSTRINGIPROC, GetStringi) X(PFNGLDRAWBUFFERSPROC, DrawBuffers) X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv) \
-    X(PFNGLSCISSORPROC, Scissor) X(PFNGLGENTEXTURESPROC, GenTextures) X(PFNGLDELETETEXTURESPROC, DeleteTextures)    \
+    X(PFNGLSCISSORPROC, Scissor) X(PFNGLFRONTFACEPROC, FrontFace) X(PFNGLGENTEXTURESPROC, GenTextures) X(PFNGLDELETETEXTURESPROC, DeleteTextures)    \
     X(PFNGLBINDTEXTUREPROC, BindTexture) X(PFNGLTEXIMAGE2DPROC, TexImage2D) X(PFNGLTEXPARAMETERIPROC, TexParameteri) \
     X(PFNGLACTIVETEXTUREPROC, ActiveTexture) X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)
 

@@ -340,8 +340,8 @@ void renderer::draw_layer(const scene & s, const float * view_proj, GLuint fbo) 
     gl_.Disable(GL_CULL_FACE);
     if (s.background_top != s.background_bottom) {
         gl_.UseProgram(background_prog_.id());
-        gl_.Uniform4fv(bg_top_, 1, s.background_top.data());
-        gl_.Uniform4fv(bg_bottom_, 1, s.background_bottom.data());
+        gl_.Uniform4fv(bg_top_, 1, s.background_bottom.data()); // upside down: the top of clip space is the bottom
+        gl_.Uniform4fv(bg_bottom_, 1, s.background_top.data());
         gl_.BindVertexArray(empty_vao_.id());
         gl_.DrawArrays(GL_TRIANGLES, 0, 3);
     }
@@ -369,7 +369,11 @@ void renderer::draw_layer(const scene & s, const float * view_proj, GLuint fbo) 
 void renderer::draw(const scene & s) {
     static const std::array<int, skeleton::n_joints> chain_of = joint_chain_table();
     const float aspect = float(opt_.width) / float(opt_.height);
-    const mat4 vp = view_projection(s.camera, aspect);
+    // Drawn upside down (clip-space y negated), so read_rgba() gets the top row first and no one flips the
+    // image; the mirror reverses the winding, hence front faces are clockwise.
+    mat4 vp = view_projection(s.camera, aspect);
+    for (int c = 0; c < 4; ++c) vp[size_t(c * 4 + 1)] = -vp[size_t(c * 4 + 1)];
+    gl_.FrontFace(GL_CW);
 
     // Background and floor depend only on the camera, the floor and the background colours: drawn once
     // into a layer and blitted in (colour and depth) while those stay the same; on llvmpipe the floor

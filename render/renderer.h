@@ -5,7 +5,7 @@
 //
 //   egl_context ctx = egl_context::create({});
 //   renderer r(ctx.info(), {.width = 1280, .height = 720, .msaa = 4});
-//   std::vector<uint8_t> rgba;  r.draw(s);  r.read_rgba(rgba);  // bottom-up rows, RGBA8
+//   std::vector<uint8_t> rgba;  r.draw(s);  r.read_rgba(rgba);  // RGBA8, top row first
 #pragma once
 #include "render/egl-context.h"
 #include "render/gl.h"
@@ -38,7 +38,8 @@ public:
     renderer & operator=(const renderer &) = delete;
 
     void draw(const scene & s); // opaque pass, translucent pass, MSAA resolve, OIT composite
-    // Reads the last drawn frame (draw() resolved MSAA and composited the OIT): width*height*4 bytes, bottom row first.
+    // Reads the last drawn frame (draw() resolved MSAA and composited the OIT): width*height*4 bytes, top row
+    // first (the frame is drawn upside down for that).
     void read_rgba(std::vector<uint8_t> & out);
 
     int width() const { return opt_.width; }

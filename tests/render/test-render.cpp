@@ -8,6 +8,7 @@
 #include "render/egl-context.h"
 #include "render/frame-writer.h"
 #include "render/math.h"
+#include "render/png-encoder.h"
 #include "render/renderer.h"
 #include "render/text.h"
 
@@ -481,6 +482,25 @@ TEST_F(Render, CliWritesSequenceAndVideo) {
     EXPECT_TRUE(fs::exists(dir + "/frame_00009.png"));
     cv::VideoCapture cap(mp4, cv::CAP_FFMPEG);
     EXPECT_EQ(int(cap.get(cv::CAP_PROP_FRAME_COUNT)), 10);
+}
+
+TEST(RenderPng, EncoderRoundTripsExactly) {
+    png_encoder enc;
+    cv::RNG rng(7);
+    for (auto [w, h] : {std::pair{1, 1}, std::pair{37, 23}, std::pair{160, 90}}) {
+        cv::Mat noise(h, w, CV_8UC3), smooth(h, w, CV_8UC3);
+        rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) smooth.at<cv::Vec3b>(y, x) = {uint8_t(x * 3), uint8_t(y * 2), uint8_t(200)};
+        for (const cv::Mat & img : {noise, smooth}) {
+            std::string png;
+            enc.encode(img, png);
+            const cv::Mat back = cv::imdecode(std::vector<uint8_t>(png.begin(), png.end()), cv::IMREAD_UNCHANGED);
+            ASSERT_EQ(back.type(), CV_8UC3) << w << "x" << h << " (" << png_encoder::method() << ")";
+            ASSERT_EQ(back.size(), img.size());
+            EXPECT_EQ(cv::norm(back, img, cv::NORM_INF), 0.0) << w << "x" << h;
+        }
+    }
 }
 
 TEST(RenderErrors, BadInputGivesOneLineErrors) {

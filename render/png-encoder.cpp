@@ -1,0 +1,108 @@
+#include "render/png-encoder.h"
+
+#include "engine/error.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cstring>
+
+#ifdef MDMP_HAVE_LIBDEFLATE
+#include <libdeflate.h>
+#endif
+
+namespace mdmp::render {
+
+#ifdef MDMP_HAVE_LIBDEFLATE
+
+// Level 2 of libdeflate: faster than its level 1 on these frames in the micro check, and smaller.
+constexpr int deflate_level = 2;
+
+struct png_encoder::compressor {
+    libdeflate_compressor * c = libdeflate_alloc_compressor(deflate_level);
+    ~compressor() {
+        if (c) libdeflate_free_compressor(c);
+    }
+};
+
+png_encoder::png_encoder() : z_(std::make_unique<compressor>()) {
+    if (!z_->c) fail("PNG encoding: libdeflate could not allocate a compressor");
+}
+
+const char * png_encoder::method() { return "libdeflate level 2, SUB filter"; }
+
+namespace {
+
+void put32(std::string & s, uint32_t v) {
+    const char b[4] = {char(v >> 24), char(v >> 16), char(v >> 8), char(v)};
+    s.append(b, 4);
+}
+
+// Appends a chunk whose data is already in `s` from `data_at` on, after 8 reserved bytes (length, type).
+void close_chunk(std::string & s, size_t chunk_at) {
+    const size_t data = s.size() - chunk_at - 8;
+    const uint32_t n = uint32_t(data);
+    for (int k = 0; k < 4; ++k) s[chunk_at + size_t(k)] = char(n >> (24 - 8 * k));
+    put32(s, uint32_t(libdeflate_crc32(0, s.data() + chunk_at + 4, data + 4)));
+}
+
+} // namespace
+
+void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
+    CV_Assert(bgr.type() == CV_8UC3);
+    const int w = bgr.cols, h = bgr.rows;
+    const size_t row = 1 + 3 * size_t(w);
+    scanlines_.resize(row * size_t(h));
+    for (int y = 0; y < h; ++y) {
+        // SUB filter: each byte minus the same channel of the pixel to its left, in RGB order.
+        const uint8_t * s = bgr.ptr<uint8_t>(y);
+        uint8_t * d = &scanlines_[size_t(y) * row];
+        d[0] = 1;
+        d[1] = s[2], d[2] = s[1], d[3] = s[0];
+        for (int x = 1; x < w; ++x) {
+            const uint8_t * p = s + 3 * x;
+            uint8_t * q = d + 1 + 3 * x;
+            q[0] = uint8_t(p[2] - p[-1]);
+            q[1] = uint8_t(p[1] - p[-2]);
+            q[2] = uint8_t(p[0] - p[-3]);
+        }
+    }
+    const size_t bound = libdeflate_zlib_compress_bound(z_->c, scanlines_.size());
+    out.clear();
+    out.reserve(8 + 25 + 12 + bound + 12);
+    out.append("\x89PNG\r\n\x1a\n", 8);
+    size_t at = out.size();
+    out.append("\0\0\0\0IHDR", 8);
+    put32(out, uint32_t(w));
+    put32(out, uint32_t(h));
+    out.append("\x08\x02\0\0\0", 5); // 8 bits, RGB, deflate, adaptive filtering, no interlace
+    close_chunk(out, at);
+    at = out.size();
+    out.append("\0\0\0\0IDAT", 8);
+    out.resize(at + 8 + bound);
+    const size_t n = libdeflate_zlib_compress(z_->c, scanlines_.data(), scanlines_.size(), out.data() + at + 8, bound);
+    if (n == 0) fail("PNG encoding failed (libdeflate)");
+    out.resize(at + 8 + n);
+    close_chunk(out, at);
+    at = out.size();
+    out.append("\0\0\0\0IEND", 8);
+    close_chunk(out, at);
+}
+
+#else
+
+struct png_encoder::compressor {};
+png_encoder::png_encoder() = default;
+const char * png_encoder::method() { return "OpenCV imencode (zlib level 1, RLE, SUB filter)"; }
+
+void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
+    std::vector<uint8_t> png;
+    if (!cv::imencode(".png", bgr, png)) fail("PNG encoding failed");
+    out.assign(png.begin(), png.end());
+}
+
+#endif
+
+png_encoder::~png_encoder() = default;
+
+} // namespace mdmp::render
