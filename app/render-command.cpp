@@ -29,14 +29,15 @@ namespace {
 
 const char * usage =
     "usage: mdmp render RESULTS.npz [--out DIR|FILE.png] [--video FILE.mp4] [--still FRAME] [--strip N]\n"
-    "         [--width 1280] [--height 720] [--fps F] [--msaa 4]\n"
+    "         [--width 1280] [--height 720] [--fps F] [--msaa auto|N]\n"
     "         [--camera front|side|top|three-quarter|follow|orbit] [--zones mode_divergence|denoising|predicted_variance|none]\n"
     "         [--zone-scale 2] [--zone-joints 15,20,21,10,11,0] [--rep R] [--ghosts N] [--no-reps] [--no-gt] [--no-trails]\n"
     "         [--no-text] [--no-outside] [--egl-platform device|surfaceless|default] [--egl-device I] [--gl-api gl|gles] [--quiet] [--verbose]\n"
     "  --out DIR        PNG sequence DIR/frame_00000.png ... (or the PNG file of --still/--strip)\n"
     "  --video FILE     MP4, H.264 (avc1; mp4v when no H.264 encoder), odd sizes padded to even\n"
     "  --still FRAME    one frame as a PNG (--out FILE.png, default RESULTS_frameFRAME.png)\n"
-    "  --strip N        N keyframes in one PNG (--out FILE.png, default RESULTS_strip.png)\n";
+    "  --strip N        N keyframes in one PNG (--out FILE.png, default RESULTS_strip.png)\n"
+    "  --msaa auto|N    samples per pixel; auto: 4, but 2 for sequences and videos on a software renderer\n";
 
 int to_int(const std::string & flag, const std::string & v) {
     char * end = nullptr;
@@ -75,7 +76,7 @@ int cmd_render(int argc, char ** argv) {
     std::string input, out, video, egl_platform, gl_api;
     int still = -1, strip = 0, egl_device = -1;
     float fps = 0;
-    bool quiet = false, verbose = false;
+    bool quiet = false, verbose = false, msaa_auto = true;
     scene_options so;
     renderer_options ro;
     const std::vector<std::string> flags = {"no-reps", "no-gt", "no-trails", "no-text", "no-outside", "quiet", "verbose", "help"};
@@ -99,7 +100,10 @@ int cmd_render(int argc, char ** argv) {
         else if (key == "width") ro.width = to_int(key, val);
         else if (key == "height") ro.height = to_int(key, val);
         else if (key == "fps") fps = to_float(key, val);
-        else if (key == "msaa") ro.msaa = to_int(key, val);
+        else if (key == "msaa") {
+            msaa_auto = val == "auto";
+            if (!msaa_auto) ro.msaa = to_int(key, val);
+        }
         else if (key == "camera") so.camera = parse_camera_mode(val);
         else if (key == "zones") so.zones = parse_zone_stat(val);
         else if (key == "zone-scale") so.zone_scale = to_float(key, val);
@@ -134,7 +138,7 @@ int cmd_render(int argc, char ** argv) {
     if (still >= 0 && strip > 0) fail("--still and --strip each make one image; give one of them");
     if (ro.width < 16 || ro.height < 16 || ro.width > 8192 || ro.height > 8192)
         fail("--width/--height %dx%d: expected 16..8192 pixels", ro.width, ro.height);
-    if (ro.msaa < 0 || ro.msaa > 16) fail("--msaa %d: expected 0, 1, 2, 4, 8 or 16", ro.msaa);
+    if (!msaa_auto && (ro.msaa < 0 || ro.msaa > 16)) fail("--msaa %d: expected auto, 0, 1, 2, 4, 8 or 16", ro.msaa);
     if (so.ghosts < 0 || so.ghosts > 50) fail("--ghosts %d: expected 0..50", so.ghosts);
     if (!video.empty() && !ends_with(video, ".mp4")) fail("--video %s: the file name must end in .mp4", video.c_str());
     if (fps < 0) fail("--fps %g: expected a positive number", double(fps));
@@ -168,7 +172,15 @@ int cmd_render(int argc, char ** argv) {
     eo.api = gl_api;
     eo.verbose = verbose;
     egl_context ctx = egl_context::create(eo);
-    if (!quiet) std::fprintf(stderr, "render: %s, %dx%d, MSAA %d\n", ctx.describe().c_str(), ro.width, ro.height, std::min(std::max(ro.msaa, 1), ctx.info().max_samples));
+    // On a software renderer (llvmpipe) the fill cost grows about linearly with the samples, so sequences and
+    // videos get 2 (most of the smoothing of 4); single images, and hardware GPUs, keep 4.
+    const bool many_frames = !writers.empty();
+    const char * msaa_why = "";
+    if (msaa_auto) {
+        ro.msaa = ctx.info().software && many_frames ? 2 : 4;
+        msaa_why = ctx.info().software && many_frames ? " (auto: software renderer, many frames; --msaa 4 for smoother edges)" : " (auto)";
+    }
+    if (!quiet) std::fprintf(stderr, "render: %s, %dx%d, MSAA %d%s\n", ctx.describe().c_str(), ro.width, ro.height, std::min(std::max(ro.msaa, 1), ctx.info().max_samples), msaa_why);
     renderer rr(ctx.info(), ro);
     if (!quiet) std::fprintf(stderr, "render: zones: %s\n", rr.transparency().c_str());
     const auto t0 = std::chrono::steady_clock::now();
