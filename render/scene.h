@@ -81,7 +81,7 @@ struct scene {
     floor_desc floor;
     camera_desc camera;
     std::vector<skeleton_draw> skeletons; // drawn opaque (alpha in chain colours < 1: blended, unsorted)
-    std::vector<sphere_draw> spheres;     // translucent; sorted back to front by the backend
+    std::vector<sphere_draw> spheres;     // translucent: weighted blended OIT (any order), else sorted by the backend
     std::vector<segment_draw> segments;
     std::vector<text_overlay> texts;
 };
