@@ -27,8 +27,10 @@ struct loader {
 
 } // namespace
 
-mdmp_model load_model(const std::string & path) {
-    auto file = std::make_shared<safetensors_file>(path);
+namespace {
+
+mdmp_model load_model_from(std::shared_ptr<safetensors_file> file) {
+    const std::string path = file->path();
     const auto & meta = file->metadata();
     auto v = meta.find("mdmp.format_version");
     if (v == meta.end()) fail("%s: not an MDMP model file (no mdmp.format_version in __metadata__)", path.c_str());
@@ -107,6 +109,14 @@ mdmp_model load_model(const std::string & path) {
     m.n_params = ld.n_params;
     m.file = std::move(file);
     return m;
+}
+
+} // namespace
+
+mdmp_model load_model(const std::string & path) { return load_model_from(std::make_shared<safetensors_file>(path)); }
+
+mdmp_model load_model(std::span<const uint8_t> bytes, const std::string & name) {
+    return load_model_from(std::make_shared<safetensors_file>(bytes, name));
 }
 
 } // namespace mdmp

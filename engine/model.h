@@ -46,5 +46,7 @@ struct mdmp_model {
 
 // Loads and checks a model file; throws mdmp::error naming the file and the tensor or field.
 mdmp_model load_model(const std::string & path);
+// From safetensors bytes the caller keeps alive (a model compiled into the binary); `name` is its path in messages.
+mdmp_model load_model(std::span<const uint8_t> bytes, const std::string & name);
 
 } // namespace mdmp

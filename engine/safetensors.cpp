@@ -87,62 +87,71 @@ safetensors_file::safetensors_file(const std::string & path) : path_(path) {
         fail("%s: mmap failed: %s", path.c_str(), std::strerror(errno));
     }
     try {
-        const auto * bytes = static_cast<const uint8_t *>(map_);
-        uint64_t n = 0;
-        for (int i = 7; i >= 0; --i) n = (n << 8) | bytes[i];
-        if (n == 0 || n > size_ - 8) fail("%s: not a safetensors file or truncated (header length %llu, file size %zu)", path.c_str(), (unsigned long long) n, size_);
-        nlohmann::json header;
-        try {
-            header = nlohmann::json::parse(reinterpret_cast<const char *>(bytes + 8), reinterpret_cast<const char *>(bytes + 8 + n));
-        } catch (const std::exception & e) {
-            fail("%s: corrupt safetensors header (not valid JSON): %s", path.c_str(), e.what());
-        }
-        if (!header.is_object()) fail("%s: corrupt safetensors header (not a JSON object)", path.c_str());
-        const size_t data_begin = 8 + n;
-        const size_t data_size = size_ - data_begin;
-        for (auto it = header.begin(); it != header.end(); ++it) {
-            const std::string & key = it.key();
-            const auto & v = it.value();
-            if (key == "__metadata__") {
-                if (!v.is_object()) fail("%s: __metadata__ is not an object", path.c_str());
-                for (auto m = v.begin(); m != v.end(); ++m) {
-                    if (!m.value().is_string()) fail("%s: __metadata__ entry '%s' is not a string", path.c_str(), m.key().c_str());
-                    metadata_[m.key()] = m.value().get<std::string>();
-                }
-                continue;
-            }
-            if (!v.is_object() || !v.contains("dtype") || !v.contains("shape") || !v.contains("data_offsets") ||
-                !v["dtype"].is_string() || !v["shape"].is_array() || !v["data_offsets"].is_array() || v["data_offsets"].size() != 2)
-                fail("%s: tensor '%s': malformed header entry (needs dtype, shape, data_offsets)", path.c_str(), key.c_str());
-            tensor_view t;
-            t.name = key;
-            t.type = parse_dtype(v["dtype"].get<std::string>());
-            if (t.type == dtype::other) fail("%s: tensor '%s': unsupported dtype %s", path.c_str(), key.c_str(), v["dtype"].get<std::string>().c_str());
-            for (const auto & d : v["shape"]) {
-                if (!d.is_number_integer() || d.get<int64_t>() < 0) fail("%s: tensor '%s': bad shape entry", path.c_str(), key.c_str());
-                t.shape.push_back(d.get<int64_t>());
-            }
-            const auto & off = v["data_offsets"];
-            if (!off[0].is_number_unsigned() || !off[1].is_number_unsigned()) fail("%s: tensor '%s': bad data_offsets", path.c_str(), key.c_str());
-            const uint64_t b = off[0].get<uint64_t>(), e = off[1].get<uint64_t>();
-            if (b > e || e > data_size)
-                fail("%s: tensor '%s': data [%llu, %llu) lies outside the file's %zu data bytes (truncated file?)", path.c_str(), key.c_str(),
-                     (unsigned long long) b, (unsigned long long) e, data_size);
-            t.nbytes = size_t(e - b);
-            if (uint64_t(t.numel()) * dtype_size(t.type) != t.nbytes)
-                fail("%s: tensor '%s': %zu bytes do not match shape %s of %s", path.c_str(), key.c_str(), t.nbytes, t.shape_str().c_str(), dtype_name(t.type));
-            t.data = bytes + data_begin + b;
-            if (reinterpret_cast<uintptr_t>(t.data) % dtype_size(t.type) != 0) {
-                // The format does not promise alignment: keep an aligned copy of such tensors.
-                auto & copy = aligned_copies_.emplace_back((t.nbytes + 7) / 8);
-                std::memcpy(copy.data(), t.data, t.nbytes);
-                t.data = copy.data();
-            }
-            tensors_.emplace(key, std::move(t));
-        }
+        parse(static_cast<const uint8_t *>(map_));
     } catch (...) {
         close();
         throw;
+    }
+}
+
+safetensors_file::safetensors_file(std::span<const uint8_t> bytes, const std::string & name) : path_(name), size_(bytes.size()) {
+    if (size_ < 8) fail("%s: truncated safetensors data (%zu bytes, the header length alone needs 8)", name.c_str(), size_);
+    parse(bytes.data());
+}
+
+void safetensors_file::parse(const uint8_t * bytes) {
+    const std::string & path = path_;
+    uint64_t n = 0;
+    for (int i = 7; i >= 0; --i) n = (n << 8) | bytes[i];
+    if (n == 0 || n > size_ - 8) fail("%s: not a safetensors file or truncated (header length %llu, file size %zu)", path.c_str(), (unsigned long long) n, size_);
+    nlohmann::json header;
+    try {
+        header = nlohmann::json::parse(reinterpret_cast<const char *>(bytes + 8), reinterpret_cast<const char *>(bytes + 8 + n));
+    } catch (const std::exception & e) {
+        fail("%s: corrupt safetensors header (not valid JSON): %s", path.c_str(), e.what());
+    }
+    if (!header.is_object()) fail("%s: corrupt safetensors header (not a JSON object)", path.c_str());
+    const size_t data_begin = 8 + n;
+    const size_t data_size = size_ - data_begin;
+    for (auto it = header.begin(); it != header.end(); ++it) {
+        const std::string & key = it.key();
+        const auto & v = it.value();
+        if (key == "__metadata__") {
+            if (!v.is_object()) fail("%s: __metadata__ is not an object", path.c_str());
+            for (auto m = v.begin(); m != v.end(); ++m) {
+                if (!m.value().is_string()) fail("%s: __metadata__ entry '%s' is not a string", path.c_str(), m.key().c_str());
+                metadata_[m.key()] = m.value().get<std::string>();
+            }
+            continue;
+        }
+        if (!v.is_object() || !v.contains("dtype") || !v.contains("shape") || !v.contains("data_offsets") ||
+            !v["dtype"].is_string() || !v["shape"].is_array() || !v["data_offsets"].is_array() || v["data_offsets"].size() != 2)
+            fail("%s: tensor '%s': malformed header entry (needs dtype, shape, data_offsets)", path.c_str(), key.c_str());
+        tensor_view t;
+        t.name = key;
+        t.type = parse_dtype(v["dtype"].get<std::string>());
+        if (t.type == dtype::other) fail("%s: tensor '%s': unsupported dtype %s", path.c_str(), key.c_str(), v["dtype"].get<std::string>().c_str());
+        for (const auto & d : v["shape"]) {
+            if (!d.is_number_integer() || d.get<int64_t>() < 0) fail("%s: tensor '%s': bad shape entry", path.c_str(), key.c_str());
+            t.shape.push_back(d.get<int64_t>());
+        }
+        const auto & off = v["data_offsets"];
+        if (!off[0].is_number_unsigned() || !off[1].is_number_unsigned()) fail("%s: tensor '%s': bad data_offsets", path.c_str(), key.c_str());
+        const uint64_t b = off[0].get<uint64_t>(), e = off[1].get<uint64_t>();
+        if (b > e || e > data_size)
+            fail("%s: tensor '%s': data [%llu, %llu) lies outside the file's %zu data bytes (truncated file?)", path.c_str(), key.c_str(),
+                 (unsigned long long) b, (unsigned long long) e, data_size);
+        t.nbytes = size_t(e - b);
+        if (uint64_t(t.numel()) * dtype_size(t.type) != t.nbytes)
+            fail("%s: tensor '%s': %zu bytes do not match shape %s of %s", path.c_str(), key.c_str(), t.nbytes, t.shape_str().c_str(), dtype_name(t.type));
+        t.data = bytes + data_begin + b;
+        if (reinterpret_cast<uintptr_t>(t.data) % dtype_size(t.type) != 0) {
+            // The format does not promise alignment: keep an aligned copy of such tensors.
+            auto & copy = aligned_copies_.emplace_back((t.nbytes + 7) / 8);
+            std::memcpy(copy.data(), t.data, t.nbytes);
+            t.data = copy.data();
+        }
+        tensors_.emplace(key, std::move(t));
     }
 }
 

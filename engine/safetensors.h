@@ -45,6 +45,9 @@ class safetensors_file {
 public:
     safetensors_file() = default;
     explicit safetensors_file(const std::string & path); // throws mdmp::error naming the file
+    // A view over safetensors bytes the caller keeps alive (e.g. a model compiled into the binary);
+    // `name` stands for the path in messages.
+    safetensors_file(std::span<const uint8_t> bytes, const std::string & name);
     ~safetensors_file();
     safetensors_file(const safetensors_file &) = delete;
     safetensors_file & operator=(const safetensors_file &) = delete;
@@ -67,6 +70,7 @@ public:
 
 private:
     void close();
+    void parse(const uint8_t * bytes); // size_ bytes
     std::string path_;
     void * map_ = nullptr;
     size_t size_ = 0;

@@ -13,6 +13,10 @@ glove_encoder glove_encoder::load(const std::string & path) {
     std::ifstream f(path, std::ios::binary);
     if (!f) fail("%s: cannot open the text-encoder vocabulary", path.c_str());
     const std::string b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    return parse(b, path);
+}
+
+glove_encoder glove_encoder::parse(std::string_view b, const std::string & path) {
     if (b.size() < 16 || b.compare(0, 8, "MDMPGLV1") != 0) fail("%s: not an MDMP GloVe vocabulary (bad magic)", path.c_str());
     uint32_t n = 0, dim = 0;
     std::memcpy(&n, b.data() + 8, 4);
@@ -25,7 +29,7 @@ glove_encoder glove_encoder::load(const std::string & path) {
         if (at >= b.size()) fail("%s: truncated word list (word %u of %u)", path.c_str(), i, n);
         const size_t len = uint8_t(b[at]);
         if (at + 1 + len > b.size()) fail("%s: truncated word list (word %u of %u)", path.c_str(), i, n);
-        e.index.emplace(b.substr(at + 1, len), int(i));
+        e.index.emplace(std::string(b.substr(at + 1, len)), int(i));
         at += 1 + len;
     }
     const size_t need = size_t(n) * 4 + size_t(n) * dim;

@@ -2,6 +2,7 @@
 // made by tools/text/make_glove_vocab.py). Model configs name it "glove-mean-100d".
 #pragma once
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -17,6 +18,8 @@ struct glove_encoder {
 
     // Throws naming the file on a missing or damaged vocabulary.
     static glove_encoder load(const std::string & path);
+    // From the file's bytes (e.g. compiled into the binary); `path` names them in messages.
+    static glove_encoder parse(std::string_view bytes, const std::string & path);
     // The default vocabulary: $MDMP_ASSETS/text/glove-100d.vocab, else the source tree's assets/.
     static std::string default_path();
 

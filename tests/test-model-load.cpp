@@ -1,5 +1,8 @@
+#include "engine/error.h"
 #include "engine/model.h"
 #include "test-util.h"
+
+#include <cstring>
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +46,28 @@ TEST(ModelLoad, LoadsTinyFixture) {
     mdmp_model lv = load_model(fixture("tiny_lv.model.safetensors"));
     EXPECT_TRUE(lv.config.learned_variance);
     EXPECT_EQ(lv.config.out_feats(), 24);
+}
+
+TEST(ModelLoad, FromMemoryEqualsFromFile) {
+    const std::string bytes = read_bytes(fixture("tiny_lv.model.safetensors"));
+    // An aligned copy, as .incbin places the built-in model; the view must outlive the model.
+    std::vector<uint64_t> buf((bytes.size() + 7) / 8);
+    std::memcpy(buf.data(), bytes.data(), bytes.size());
+    const std::span<const uint8_t> view(reinterpret_cast<const uint8_t *>(buf.data()), bytes.size());
+    mdmp_model a = load_model(fixture("tiny_lv.model.safetensors")), b = load_model(view, "builtin");
+    EXPECT_EQ(b.path, "builtin");
+    EXPECT_EQ(a.config_text, b.config_text);
+    EXPECT_EQ(a.n_params, b.n_params);
+    ASSERT_EQ(a.output_w.size(), b.output_w.size());
+    EXPECT_EQ(std::memcmp(a.output_w.data(), b.output_w.data(), a.output_w.size() * 4), 0);
+    const auto * p = reinterpret_cast<const uint8_t *>(b.output_w.data());
+    EXPECT_TRUE(p >= view.data() && p + b.output_w.size() * 4 <= view.data() + view.size()) << "tensors are views into the caller's bytes";
+    try {
+        load_model(view.first(view.size() / 2), "builtin");
+        FAIL() << "a truncated model must be refused";
+    } catch (const mdmp::error & e) {
+        EXPECT_EQ(std::string(e.what()).rfind("builtin: ", 0), 0u) << e.what();
+    }
 }
 
 TEST(ModelLoad, BadFilesGiveOneLineErrors) {
