@@ -1,4 +1,5 @@
 // mdmp: command-line front end. Subcommands are plain functions in a table, as in ninja's tools.
+#include "app/builtin-assets.h"
 #include "app/cli-option.h"
 #include "engine/atomic-file.h"
 #include "engine/error.h"
@@ -14,6 +15,7 @@
 #include "engine/sampler.h"
 #include "engine/text-encoder.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -33,6 +35,28 @@ namespace {
 
 constexpr const char * version = "0.1.0";
 
+constexpr const char * info_usage = "usage: mdmp info MODEL.safetensors | builtin | RESULTS.npz | MOTION.{bvh,npy}\n";
+constexpr const char * predict_usage =
+    "usage: mdmp predict INPUT.{bvh,npy} [--model M.safetensors|builtin] [--out results.npz] [--text T] [--text-embed E.npy]\n"
+    "         [--reps 10] [--guidance G] [--seed 10] [--noise N.npy] [--prefix P] [--keep-steps] [--no-denoising] [--threads N] [--quiet]\n"
+    "         BVH/positions input: [--start S] [--duration S] [--map MAP.json] [--uniform-skeleton]\n"
+    "  INPUT         HumanML3D features [T, 263] or 22-joint positions [T, 22, 3] (.npy, 20 fps), or a BVH file\n"
+    "  --model       model file; without it the built-in model (docs/model-card.md)\n"
+    "  --text        text prompt, encoded with the model's text encoder (guidance when the model has one)\n"
+    "  --reps        number of predicted futures (their spread is the mode-divergence uncertainty)\n"
+    "  --start/--duration  seconds of the input to use\n";
+constexpr const char * sample_usage =
+    "usage: mdmp sample --motion FEATURES.npy --out OUT.npy [--model M.safetensors|builtin] [--reps R] [--seed S] [--noise NOISE.npy]\n"
+    "         [--guidance G] [--prefix P] [--text-embed E.npy] [--threads N] [--keep-steps STEPS.npy] [--quiet]\n";
+constexpr const char * convert_usage =
+    "usage: mdmp convert IN.{bvh,npy,npz} OUT.{npy,bvh} [--to positions|features|bvh] [--fps 20] [--map MAP.json] [--start S] [--duration S]\n"
+    "         [--rep R | --gt] [--uniform-skeleton]\n";
+
+[[noreturn]] void fail_usage(const char * usage) {
+    std::string u = usage;
+    fail("%s", u.substr(0, u.find('\n')).c_str());
+}
+
 struct args {
     std::vector<std::string> pos;
     std::vector<std::pair<std::string, std::string>> opts; // --key value (value "" for flags)
@@ -48,13 +72,17 @@ struct args {
     }
 };
 
-args parse(int argc, char ** argv, int first, const std::vector<std::string> & flags) {
+// `flags` take no value, `valued` take one; anything else is refused, so a typo is never ignored.
+args parse(int argc, char ** argv, int first, const std::vector<std::string> & flags, const std::vector<std::string> & valued) {
     args a;
+    const char * cmd = argv[1];
     for (int i = first; i < argc; ++i) {
         std::string s = argv[i];
         if (s.rfind("--", 0) == 0) {
             std::string key, val;
             split_option(argc, argv, i, flags, key, val);
+            const bool known = std::find(flags.begin(), flags.end(), key) != flags.end() || std::find(valued.begin(), valued.end(), key) != valued.end();
+            if (!known) fail("unknown option --%s (see 'mdmp %s --help')", key.c_str(), cmd);
             a.opts.emplace_back(key, val);
         } else {
             a.pos.push_back(s);
@@ -105,8 +133,8 @@ int info_results(const std::string & path) {
 }
 
 int cmd_info(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {});
-    if (a.pos.size() != 1) fail("usage: mdmp info MODEL.safetensors | RESULTS.npz | MOTION.{bvh,npy}");
+    args a = parse(argc, argv, 2, {}, {});
+    if (a.pos.size() != 1) fail_usage(info_usage);
     const std::string ext = std::filesystem::path(a.pos[0]).extension().string();
     if (ext == ".npz") return info_results(a.pos[0]);
     if (ext == ".bvh") {
@@ -136,7 +164,7 @@ int cmd_info(int argc, char ** argv) {
                     n.shape.empty() ? 0.0 : n.shape[0] / 20.0);
         return 0;
     }
-    mdmp_model m = load_model(a.pos[0]);
+    mdmp_model m = load_model_or_builtin(a.pos[0]);
     const model_config & c = m.config;
     std::printf("model        %s%s%s\n", a.pos[0].c_str(), c.name.empty() ? "" : "  ", c.name.c_str());
     std::printf("parameters   %zu (%.1f MB float32)\n", m.n_params, m.n_params * 4.0 / 1e6);
@@ -157,12 +185,10 @@ int cmd_info(int argc, char ** argv) {
 }
 
 int cmd_sample(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"quiet"});
+    args a = parse(argc, argv, 2, {"quiet"}, {"model", "motion", "out", "reps", "seed", "noise", "guidance", "prefix", "text-embed", "threads", "keep-steps"});
     const std::string model_path = a.get("model"), motion_path = a.get("motion"), out_path = a.get("out");
-    if (model_path.empty() || motion_path.empty() || out_path.empty())
-        fail("usage: mdmp sample --model M.safetensors --motion FEATURES.npy --out OUT.npy [--reps R] [--seed S] [--noise NOISE.npy] "
-             "[--guidance G] [--prefix P] [--text-embed E.npy] [--threads N] [--keep-steps STEPS.npy]");
-    mdmp_model m = load_model(model_path);
+    if (motion_path.empty() || out_path.empty()) fail_usage(sample_usage);
+    mdmp_model m = load_model_or_builtin(model_path);
     const model_config & c = m.config;
     const int N = c.n_frames, F = c.n_feats;
     const int reps = int(parse_int(a, "reps", 1));
@@ -259,14 +285,13 @@ struct progress_bar {
 };
 
 int cmd_predict(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "gt", "uniform-skeleton"});
+    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "uniform-skeleton"},
+                   {"model", "input", "out", "text", "text-embed", "reps", "guidance", "seed", "noise", "prefix", "threads", "start", "duration", "map", "fps"});
     std::string input = a.get("input");
     if (input.empty() && a.pos.size() == 1) input = a.pos[0];
     const std::string model_path = a.get("model"), out_path = a.get("out", "results.npz");
-    if (model_path.empty() || input.empty())
-        fail("usage: mdmp predict --model M.safetensors INPUT.npy [--out results.npz] [--text T] [--text-embed E.npy] [--reps 10] "
-             "[--guidance G] [--seed S] [--noise N.npy] [--prefix P] [--keep-steps] [--no-denoising] [--threads N]");
-    mdmp_model m = load_model(model_path);
+    if (input.empty() || a.pos.size() > 1) fail_usage(predict_usage);
+    mdmp_model m = load_model_or_builtin(model_path);
     const model_config & c = m.config;
     const int F = c.n_feats;
 
@@ -315,7 +340,7 @@ int cmd_predict(int argc, char ** argv) {
     }
     check_prediction_request(m, req);
     if (!req.text.empty() && req.text_embed.empty() && c.text_cond && !c.text_always_masked && c.text_encoder == glove_encoder_name) {
-        const glove_encoder enc = glove_encoder::load(glove_encoder::default_path());
+        const glove_encoder enc = load_text_encoder();
         if (enc.dim != c.text_embed_dim) fail("%s: the GloVe vocabulary has %d dimensions, the model takes %d", model_path.c_str(), enc.dim, c.text_embed_dim);
         std::vector<std::string> known;
         std::vector<float> e = enc.encode(req.text, &known);
@@ -421,10 +446,8 @@ motion_positions load_positions(const std::string & path, const args & a) {
 }
 
 int cmd_convert(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"gt", "uniform-skeleton"});
-    if (a.pos.size() != 2)
-        fail("usage: mdmp convert IN.{bvh,npy,npz} OUT.{npy,bvh} [--to positions|features|bvh] [--fps 20] [--map MAP.json] [--start S] [--duration S] "
-             "[--rep R | --gt]");
+    args a = parse(argc, argv, 2, {"gt", "uniform-skeleton"}, {"to", "fps", "map", "start", "duration", "rep"});
+    if (a.pos.size() != 2) fail_usage(convert_usage);
     const std::string in = a.pos[0], out = a.pos[1];
     const std::string oext = std::filesystem::path(out).extension().string();
     const std::string to = a.get("to", oext == ".bvh" ? "bvh" : "positions");
@@ -456,17 +479,18 @@ struct command {
     const char * name;
     const char * help;
     int (*run)(int, char **);
+    const char * usage; // printed by `mdmp NAME --help`; null when the command prints its own
 };
 
 const command commands[] = {
-    {"info", "describe a model, results or motion file", cmd_info},
-    {"convert", "convert motion between BVH, joint positions and HumanML3D features", cmd_convert},
+    {"info", "describe a model (or the built-in one), results or motion file", cmd_info, info_usage},
+    {"convert", "convert motion between BVH, joint positions and HumanML3D features", cmd_convert, convert_usage},
 #ifdef MDMP_HAVE_RENDER
-    {"render", "render a results file to PNG frames, an MP4, a still or a strip (headless)", ::cmd_render},
+    {"render", "render a results file to PNG frames, an MP4, a still or a strip (headless)", ::cmd_render, nullptr},
 #endif
-    {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict},
-    {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample},
-    {"help", "list the commands", cmd_help},
+    {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict, predict_usage},
+    {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample, sample_usage},
+    {"help", "list the commands", cmd_help, nullptr},
 };
 
 int cmd_help(int, char **) {
@@ -491,6 +515,11 @@ int main(int argc, char ** argv) {
     if (name == "--help" || name == "-h") return cmd_help(argc, argv);
     for (const auto & c : commands) {
         if (name != c.name) continue;
+        for (int i = 2; c.usage && i < argc; ++i)
+            if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+                std::printf("%s", c.usage);
+                return 0;
+            }
         try {
             return c.run(argc, argv);
         } catch (const std::exception & e) {

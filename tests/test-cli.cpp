@@ -105,4 +105,19 @@ TEST(Cli, PredictBadInputs) {
 
     write_bytes(d.file("junk.npy"), "garbage");
     expect_clean_failure(d, run(d, "predict --model " + model + " " + d.file("junk.npy") + " --out " + out), {"junk.npy"}, out);
+
+    // A mistyped option is refused, never ignored.
+    expect_clean_failure(d, run(d, "predict --model " + model + " " + d.file("in.npy") + " --rep 3 --out " + out), {"unknown option --rep", "mdmp predict --help"}, out);
+}
+
+TEST(Cli, HelpPerCommand) {
+    temp_dir d;
+    for (const char * cmd : {"predict", "sample", "convert", "info"}) {
+        run_result r = run(d, std::string(cmd) + " --help");
+        EXPECT_EQ(r.code, 0) << cmd << ": " << r.err;
+        EXPECT_EQ(r.out.rfind(std::string("usage: mdmp ") + cmd, 0), 0u) << r.out;
+    }
+    run_result r = run(d, "predict -h");
+    EXPECT_NE(r.out.find("--model"), std::string::npos);
+    EXPECT_NE(r.out.find("built-in model"), std::string::npos);
 }
