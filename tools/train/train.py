@@ -74,7 +74,7 @@ class Windows:
         return torch.from_numpy(x), torch.from_numpy(mask), torch.from_numpy(te)
 
 
-def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv):
+def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0):
     ab = torch.from_numpy(sched.alphas_cumprod)[t].float().view(-1, 1, 1)
     xt = ab.sqrt() * x0 + (1 - ab).sqrt() * noise
     out = model(xt, t, x0, te, keep)
@@ -95,7 +95,17 @@ def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv):
     # t = 0: Gaussian negative log-likelihood of x0 (upstream used image-style discretised bins here).
     nll = 0.5 * (logvar_p + (x0 - mean_p) ** 2 * torch.exp(-logvar_p) + math.log(2 * math.pi)) / math.log(2.0)
     vb = torch.where((t == 0).view(-1, 1, 1), nll, kl).mean()
-    return mse + vb, mse, vb
+    return mse + vb_weight * vb, mse, vb
+
+
+def learning_rate(a, step):
+    """Linear warm-up, then cosine decay to 10 % over --max-steps (constant when it is 0)."""
+    if step < a.warmup:
+        return a.lr * (step + 1) / a.warmup
+    if not a.max_steps:
+        return a.lr
+    p = min(1.0, (step - a.warmup) / max(1, a.max_steps - a.warmup))
+    return a.lr * (0.1 + 0.9 * 0.5 * (1.0 + math.cos(math.pi * p)))
 
 
 def main(argv=None):
@@ -114,6 +124,9 @@ def main(argv=None):
     ap.add_argument("--frames", type=int, default=196)
     ap.add_argument("--prefix", type=int, default=50)
     ap.add_argument("--lv", type=int, default=1)
+    ap.add_argument("--vb-weight", type=float, default=-1.0,
+                    help="weight of the variational term per step; default T/1000 (= the paper's 0.001 on the summed bound)")
+    ap.add_argument("--warmup", type=int, default=200)
     ap.add_argument("--cond-mask-prob", type=float, default=0.1)
     ap.add_argument("--guidance", type=float, default=2.5)
     ap.add_argument("--seed", type=int, default=10)
@@ -123,6 +136,8 @@ def main(argv=None):
     ap.add_argument("--checkpoint-every", type=int, default=500)
     ap.add_argument("--resume", default="", help="continue from a --checkpoint file")
     a = ap.parse_args(argv)
+    if a.vb_weight < 0:
+        a.vb_weight = 50 / 1000.0
 
     torch.manual_seed(a.seed)
     rng = np.random.default_rng(a.seed)
@@ -177,7 +192,9 @@ def main(argv=None):
         keep = torch.from_numpy((rng.random(a.batch) >= a.cond_mask_prob).astype(np.float32)).to(device)
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
         noise = torch.randn(x0.shape, device=device)
-        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv)
+        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight)
+        for g in opt.param_groups:
+            g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
         loss.backward()
         opt.step()
