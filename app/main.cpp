@@ -39,12 +39,14 @@ constexpr const char * info_usage = "usage: mdmp info MODEL.safetensors | builti
 constexpr const char * predict_usage =
     "usage: mdmp predict INPUT.{bvh,npy} [--model M.safetensors|builtin] [--out results.npz] [--text T] [--text-embed E.npy]\n"
     "         [--reps 10] [--guidance G] [--seed 10] [--noise N.npy] [--prefix P] [--keep-steps] [--no-denoising] [--threads N] [--quiet]\n"
+    "         [--reconstructed-prefix]\n"
     "         BVH/positions input: [--start S] [--duration S] [--map MAP.json] [--uniform-skeleton]\n"
     "  INPUT         HumanML3D features [T, 263] or 22-joint positions [T, 22, 3] (.npy, 20 fps), or a BVH file\n"
     "  --model       model file; without it the built-in model (docs/model-card.md)\n"
     "  --text        text prompt, encoded with the model's text encoder (guidance when the model has one)\n"
     "  --reps        number of predicted futures (their spread is the mode-divergence uncertainty)\n"
-    "  --start/--duration  seconds of the input to use\n";
+    "  --start/--duration  seconds of the input to use\n"
+    "  --reconstructed-prefix  keep the model's own first P frames (upstream) instead of the observed ones\n";
 constexpr const char * sample_usage =
     "usage: mdmp sample --motion FEATURES.npy --out OUT.npy [--model M.safetensors|builtin] [--reps R] [--seed S] [--noise NOISE.npy]\n"
     "         [--guidance G] [--prefix P] [--text-embed E.npy] [--threads N] [--keep-steps STEPS.npy] [--quiet]\n";
@@ -118,6 +120,7 @@ int info_results(const std::string & path) {
     std::printf("text         \"%s\"; guidance %g; noise %s%s\n", r.text.c_str(), double(r.guidance), r.noise_kind.c_str(),
                 r.seed >= 0 ? (" (seed " + std::to_string(r.seed) + ")").c_str() : "");
     std::printf("ground truth %s\n", r.gt_frames ? (std::to_string(r.gt_frames) + " frames").c_str() : "none");
+    if (!r.prefix_source.empty()) std::printf("prefix       frames 0..%d %s\n", r.prefix_frames - 1, r.prefix_source == "observed" ? "are the observed motion" : "are the model's reconstruction");
     std::string unc;
     if (!r.unc_md.empty()) unc += " mode_divergence";
     if (!r.unc_denoising.empty()) unc += " denoising";
@@ -285,7 +288,7 @@ struct progress_bar {
 };
 
 int cmd_predict(int argc, char ** argv) {
-    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "uniform-skeleton"},
+    args a = parse(argc, argv, 2, {"quiet", "keep-steps", "no-denoising", "uniform-skeleton", "reconstructed-prefix"},
                    {"model", "input", "out", "text", "text-embed", "reps", "guidance", "seed", "noise", "prefix", "threads", "start", "duration", "map", "fps"});
     std::string input = a.get("input");
     if (input.empty() && a.pos.size() == 1) input = a.pos[0];
@@ -331,6 +334,7 @@ int cmd_predict(int argc, char ** argv) {
     req.noise_file = a.get("noise");
     req.keep_steps = a.has("keep-steps");
     req.denoising_fluctuation = !a.has("no-denoising");
+    req.observed_prefix = !a.has("reconstructed-prefix");
     req.text = a.get("text");
     if (a.has("text-embed")) {
         npy_array te = read_npy(a.get("text-embed"));

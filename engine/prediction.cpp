@@ -102,6 +102,10 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
 
     r.pred_features = std::move(s.sample);
     humanml::denormalize(r.pred_features, model.mean, model.std);
+    r.prefix_source = req.observed_prefix ? "observed" : "reconstructed";
+    if (req.observed_prefix)
+        for (int k = 0; k < R; ++k)
+            std::copy(req.motion.begin(), req.motion.begin() + size_t(P) * F, r.pred_features.begin() + size_t(k) * N * F);
     r.pred_xyz = features_to_xyz(c, r.pred_features.data(), R, N);
     r.gt_frames = G_used;
     r.gt_features.assign(req.motion.begin(), req.motion.begin() + size_t(G_used) * F);

@@ -23,6 +23,10 @@ struct prediction_request {
     std::string noise_file;         // injected noise [T+1, R, N, F] instead of the seed
     bool keep_steps = false;        // x̂0 of every step as positions
     bool denoising_fluctuation = true;
+    // Replace frames < P of every prediction by the observed input after sampling, so each future starts
+    // from the observed pose and place. Off: the model's reconstruction of those frames, as upstream
+    // (whose root drift over the prefix then moves the whole future).
+    bool observed_prefix = false;
     std::string input_name;         // stored with the results
 };
 

@@ -22,7 +22,7 @@ std::string prediction_results::meta_json() const {
         {"format", "mdmp-results"}, {"format_version", results_format_version}, {"created_by", version_string},
         {"model", model_name}, {"model_file", model_file}, {"config_hash", config_hash}, {"representation", representation},
         {"reps", reps}, {"frames", frames}, {"prefix_frames", prefix_frames}, {"fps", fps}, {"text", text}, {"seed", seed},
-        {"guidance", guidance}, {"noise", noise_kind}, {"input", input}, {"uncertainty", unc},
+        {"guidance", guidance}, {"noise", noise_kind}, {"input", input}, {"uncertainty", unc}, {"prefix", prefix_source},
     };
     return j.dump();
 }
@@ -125,6 +125,7 @@ prediction_results read_results(const std::string & path) {
     r.representation = meta.value("representation", "");
     r.noise_kind = meta.value("noise", "");
     r.input = meta.value("input", "");
+    r.prefix_source = meta.value("prefix", "");
     return r;
 }
 

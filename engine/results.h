@@ -17,6 +17,9 @@ struct prediction_results {
     int64_t seed = -1;
     float guidance = 1.0f;
     std::string model_name, model_file, config_hash, representation, noise_kind, input;
+    // Frames < P of pred_*: "observed" (the input, pasted after sampling) or "reconstructed" (the model's
+    // own output there, as upstream); "" in files that predate the field.
+    std::string prefix_source;
 
     std::vector<float> pred_xyz;      // [R, N, 22, 3]
     std::vector<float> pred_features; // [R, N, F]

@@ -65,6 +65,20 @@ TEST(Cli, PredictEndToEnd) {
     r = run(d, "predict --model " + model + " " + d.file("in.npy") + " --reps 3 --seed 4 --out " + d.file("r2.npz"));
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_EQ(read_results(d.file("r2.npz")).pred_xyz, res.pred_xyz);
+
+    // By default every future starts from the observed prefix; --reconstructed-prefix keeps the
+    // model's own first P frames (upstream) and leaves the rest of the sample unchanged.
+    EXPECT_EQ(res.prefix_source, "observed");
+    const size_t PF = size_t(50) * 263, NF = size_t(196) * 263;
+    for (int k = 0; k < 3; ++k)
+        EXPECT_TRUE(std::equal(f.begin(), f.begin() + PF, res.pred_features.begin() + k * NF)) << "rep " << k;
+    EXPECT_EQ(max_abs(res.unc_md.data(), size_t(50) * 22), 0.0f) << "no spread over observed frames";
+    r = run(d, "predict --model " + model + " " + d.file("in.npy") + " --reps 3 --seed 4 --text 'a person walks' --reconstructed-prefix --out " + d.file("r3.npz"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    prediction_results rec = read_results(d.file("r3.npz"));
+    EXPECT_EQ(rec.prefix_source, "reconstructed");
+    EXPECT_GT(max_abs_diff(rec.pred_features.data(), f.data(), PF), 1e-3f) << "the model's reconstruction is not the input";
+    EXPECT_TRUE(std::equal(rec.pred_features.begin() + PF, rec.pred_features.begin() + NF, res.pred_features.begin() + PF));
     r = run(d, "info " + model);
     EXPECT_EQ(r.code, 0);
     EXPECT_NE(r.out.find("learned"), std::string::npos) << r.out;

@@ -41,7 +41,7 @@ TEST(Results, RoundTripKeepsEveryField) {
     temp_dir d;
     prediction_results r;
     r.reps = 2, r.frames = 5, r.feats = 4, r.pred_frames = 5, r.prefix_frames = 2, r.fps = 20, r.text = "a person jumps", r.seed = 7, r.guidance = 2.5f;
-    r.model_name = "m", r.config_hash = "abc", r.representation = "hml_vec", r.noise_kind = "seeded";
+    r.model_name = "m", r.config_hash = "abc", r.representation = "hml_vec", r.noise_kind = "seeded", r.prefix_source = "observed";
     for (int i = 0; i < 2 * 5 * 22 * 3; ++i) r.pred_xyz.push_back(float(i) * 0.01f);
     r.pred_features.assign(2 * 5 * 4, 0.5f);
     r.gt_frames = 4;
@@ -64,6 +64,7 @@ TEST(Results, RoundTripKeepsEveryField) {
     EXPECT_EQ(b.unc_denoising, r.unc_denoising);
     EXPECT_TRUE(b.unc_predicted_variance.empty());
     EXPECT_EQ(b.mpjpe_mm, r.mpjpe_mm);
+    EXPECT_EQ(b.prefix_source, "observed");
     EXPECT_EQ(b.text, "a person jumps");
     EXPECT_EQ(b.seed, 7);
     EXPECT_EQ(b.prefix_frames, 2);
