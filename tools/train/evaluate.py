@@ -7,13 +7,19 @@ at 0.5 … 5.5 s, only where the clip still has ground truth. Baselines: zero ve
 observed pose held) and constant velocity (the last observed velocity of every joint continued).
 Ablation: motion + text (guidance) vs motion only (text masked).
 
+With --engine build/app/mdmp the predictions come from `mdmp predict` (about 3x faster than the PyTorch
+reference, the same numbers up to float rounding); by default every future starts from the observed
+prefix (--reconstructed-prefix: the model's own first 50 frames, as upstream scores it).
+
     /usr/bin/python3 tools/train/evaluate.py --model assets/models/mdmp-cmu22-small.safetensors \\
-        --data /tmp/mdmp-train/cmu22-features.npz --reps 3 --json /tmp/mdmp-train/eval.json
+        --data /tmp/mdmp-train/cmu22-features.npz --reps 3 --engine build/app/mdmp --json /tmp/mdmp-train/eval.json
 """
 import argparse
 import json
 import os
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -51,7 +57,11 @@ def main(argv=None):
     ap.add_argument("--limit", type=int, default=0)
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--json", default="")
+    ap.add_argument("--engine", default="", help="path of the mdmp binary: predict with it instead of the PyTorch reference")
+    ap.add_argument("--reconstructed-prefix", action="store_true", help="score the model's own prefix frames (upstream); default: observed")
+    ap.add_argument("--every", type=int, default=1, help="use every k-th test clip")
     a = ap.parse_args(argv)
+    tmp = tempfile.mkdtemp(prefix="mdmp-eval-")
     torch.set_num_threads(os.cpu_count())
     model, cfg, norm = mdmp_ref.load_model(a.model)
     mean, std = norm["mean"], norm["std"]
@@ -61,10 +71,13 @@ def main(argv=None):
     d = np.load(a.data)
     off = d["offsets"]
     clips = [k for k in range(len(off) - 1) if d["split"][k] == "test" and off[k + 1] - off[k] >= P + 10]
+    clips = clips[::a.every]
     if a.limit:
         clips = clips[:a.limit]
     rng = np.random.default_rng(a.seed)
-    res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}}
+    # model_*: mean over repetitions (upstream's MPJPE); model_text_mean_pose: the MPJPE of the mean pose
+    # over repetitions; model_text_best: per horizon the best repetition (an oracle, for reference).
+    res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}, "model_text_mean_pose": {}, "model_text_best": {}}
     t0 = time.time()
     for n, k in enumerate(clips):
         feats = d["features"][off[k]:off[k + 1]][:N]
@@ -80,20 +93,40 @@ def main(argv=None):
         motion[:G] = (feats - mean) / std
         text = glove_reference.encode(str(d["text"][k]), *enc)[0].astype(np.float32)
         for key, te, g in (("model_text", text, cfg["guidance"]), ("model_motion_only", None, 1.0)):
-            noise = rng.standard_normal((cfg["diffusion_steps"] + 1, a.reps, N, F)).astype(np.float32)
-            out = diff.sample_loop(model, np.repeat(motion[None], a.reps, 0), te, g, noise)
-            pred = out["final"] * std + mean
-            xyz = np.stack([humanml_ref.recover_from_ric_np(p) for p in pred])
+            if a.engine:
+                np.save(os.path.join(tmp, "in.npy"), feats.astype(np.float32))
+                cmd = [a.engine, "predict", os.path.join(tmp, "in.npy"), "--model", a.model, "--reps", str(a.reps), "--seed", str(a.seed + n),
+                       "--guidance", str(g), "--no-denoising", "--quiet", "--out", os.path.join(tmp, "r.npz")]
+                if te is not None:
+                    cmd += ["--text", str(d["text"][k])]
+                if a.reconstructed_prefix:
+                    cmd += ["--reconstructed-prefix"]
+                subprocess.run(cmd, check=True, capture_output=True)
+                xyz = np.load(os.path.join(tmp, "r.npz"))["pred_xyz"]
+            else:
+                noise = rng.standard_normal((cfg["diffusion_steps"] + 1, a.reps, N, F)).astype(np.float32)
+                out = diff.sample_loop(model, np.repeat(motion[None], a.reps, 0), te, g, noise)
+                pred = out["final"] * std + mean
+                if not a.reconstructed_prefix:
+                    pred[:, :P] = feats[:P]
+                xyz = np.stack([humanml_ref.recover_from_ric_np(p) for p in pred])
             accumulate(res[key], *humanml_ref.mpjpe_by_horizon(xyz, gt, P, 20, HORIZONS))
+            if key == "model_text":
+                accumulate(res["model_text_mean_pose"], *humanml_ref.mpjpe_by_horizon(xyz.mean(0)[None], gt, P, 20, HORIZONS))
+                per_rep = [humanml_ref.mpjpe_by_horizon(x[None], gt, P, 20, HORIZONS) for x in xyz]
+                accumulate(res["model_text_best"], per_rep[0][0], np.min([m for _, m in per_rep], axis=0))
         if (n + 1) % 10 == 0:
             print("%d/%d clips, %.0f s" % (n + 1, len(clips), time.time() - t0), flush=True)
     table = {k: summary(v) for k, v in res.items()}
-    print("horizon  " + "  ".join("%8s" % k for k in table))
+    short = {"zero_velocity": "zero-vel", "constant_velocity": "const-vel", "model_text": "text", "model_motion_only": "no-text",
+             "model_text_mean_pose": "mean-pose", "model_text_best": "best-of-R"}
+    print("horizon  " + "  ".join("%9s" % short[k] for k in table) + "   clips")
     for h in sorted({h for v in table.values() for h in v}, key=float):
-        print("%5s s  " % h + "  ".join("%8.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table))
+        print("%5s s  " % h + "  ".join("%9.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table) + "   %5d" % table["zero_velocity"][h][1])
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"model": a.model, "clips": len(clips), "reps": a.reps, "mpjpe_mm": table}, f, indent=1)
+            json.dump({"model": a.model, "clips": len(clips), "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
+                       "engine": "mdmp" if a.engine else "pytorch", "seconds": round(time.time() - t0), "mpjpe_mm": table}, f, indent=1)
 
 
 if __name__ == "__main__":
