@@ -70,6 +70,32 @@ float fit_distance(float r, float fov_y_deg, float aspect) {
     return 1.06f * r / std::sin(std::min(half_y, half_x));
 }
 
+// Camera looking along -dir at the centre of `pts`, as close as it can be with every point inside the
+// view (a 6 % margin): tighter than a bounding sphere when the points spread along one direction.
+camera_desc fit_points(const std::vector<vec3> & pts, vec3 dir, vec3 up, float fov_y_deg, float aspect) {
+    camera_desc cam;
+    cam.fov_y_deg = fov_y_deg;
+    vec3 lo = pts[0], hi = pts[0];
+    for (const vec3 & p : pts)
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
+    const vec3 target = (lo + hi) * 0.5f;
+    const vec3 right = normalize(cross(up, dir)), cam_up = cross(dir, right);
+    const float ty = std::tan(fov_y_deg * 3.14159265f / 360.0f) / 1.06f, tx = ty * aspect;
+    float d = 0.5f, r = 0.1f;
+    for (const vec3 & p : pts) {
+        const vec3 q = p - target;
+        const float depth = dot(q, dir); // towards the camera
+        d = std::max({d, depth + std::fabs(dot(q, right)) / tx, depth + std::fabs(dot(q, cam_up)) / ty});
+        r = std::max(r, length(q));
+    }
+    cam.target = target;
+    cam.eye = target + dir * d;
+    cam.up = up;
+    cam.near_m = std::max(0.02f, d - 2.0f * r);
+    cam.far_m = d + 4.0f * r + 10.0f;
+    return cam;
+}
+
 // Exponentially smoothed root (x, z), computed from frame 0 so any frame is reproducible on its own.
 vec3 follow_target(const clip & c, const scene_options & opt, int frame) {
     vec3 t{};
@@ -358,6 +384,7 @@ scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
     scene s;
     base_scene(s, c, opt, make_camera(c, opt, 0));
     n = std::min(n, c.frames);
+    std::vector<vec3> drawn; // the camera frames the keyframes, not every repetition's whole path
     for (int i = 0; i < n; ++i) {
         const int f = n == 1 ? 0 : int(std::lround(double(i) * (c.frames - 1) / double(n - 1)));
         const float fade = 0.55f * (1.0f - float(i + 1) / float(n)); // earlier keyframes paler
@@ -366,6 +393,34 @@ scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
             s.skeletons.push_back({pose(c.r.gt_xyz, size_t(f)), pale(observed ? observed_palette : gt_palette, fade), 0.035f, 0.022f, true});
         if (!observed || f >= c.r.gt_frames)
             s.skeletons.push_back({highlighted_joints(c, opt, f), pale(pred_palette, fade), 0.035f, 0.022f, true});
+    }
+    for (const skeleton_draw & k : s.skeletons)
+        for (const vec3 & p : k.joints) drawn.push_back(p);
+    if (!drawn.empty()) {
+        const camera_desc base = s.camera;
+        vec3 dir = normalize(base.eye - base.target);
+        if (opt.camera == camera_mode::side) {
+            // Side of the motion, not of the world: perpendicular to the main direction of travel of
+            // the keyframes' roots (on the floor), so the figures line up across the strip.
+            double mx = 0, mz = 0, sxx = 0, sxz = 0, szz = 0;
+            const double m = double(s.skeletons.size());
+            for (const skeleton_draw & k : s.skeletons) mx += k.joints[0][0] / m, mz += k.joints[0][2] / m;
+            for (const skeleton_draw & k : s.skeletons) {
+                const double x = k.joints[0][0] - mx, z = k.joints[0][2] - mz;
+                sxx += x * x, sxz += x * z, szz += z * z;
+            }
+            if (sxx + szz > 0.04 * m) { // travels more than ~20 cm: else keep the preset side
+                const double a = 0.5 * std::atan2(2.0 * sxz, sxx - szz); // main axis angle in the xz plane
+                float vx = float(-std::sin(a)), vz = float(std::cos(a)); // perpendicular to it
+                // The side from which time runs left to right: the first keyframe's root on the left.
+                const vec3 travel = s.skeletons.back().joints[0] - s.skeletons.front().joints[0];
+                if (dot(travel, cross(base.up, vec3{vx, 0, vz})) < 0) vx = -vx, vz = -vz;
+                dir = normalize({vx, 0.18f, vz});
+            }
+        }
+        s.camera = fit_points(drawn, dir, base.up, base.fov_y_deg, float(opt.width) / float(opt.height));
+        // Keep room above the figures for the two text lines.
+        if (opt.text) s.camera.eye = s.camera.target + (s.camera.eye - s.camera.target) * 1.25f;
     }
     s.floor.contact_shadows = false;
     if (opt.text) {

@@ -413,6 +413,41 @@ TEST(RenderScene, AutoFrameKeepsEveryJointInside) {
     }
 }
 
+TEST(RenderScene, StripFillsTheImageAndRunsLeftToRight) {
+    demo_clip_options o;
+    o.frames = 60;
+    o.reps = 3;
+    o.prefix_frames = 10;
+    o.bvh_path = "";
+    const prediction_results r = make_demo_results(o);
+    for (camera_mode m : {camera_mode::side, camera_mode::three_quarter, camera_mode::front}) {
+        for (auto [w, h] : {std::pair{1600, 500}, std::pair{400, 400}}) {
+            scene_options so;
+            so.width = w, so.height = h, so.camera = m;
+            so.text = false; // with text the camera steps back to leave room for it
+            const clip c = prepare_clip(r, "demo", so);
+            const scene s = strip_scene(c, so, 6);
+            const mat4 vp = view_projection(s.camera, float(w) / float(h));
+            float lo_x = 1e9f, hi_x = -1e9f, lo_y = 1e9f, hi_y = -1e9f;
+            for (const skeleton_draw & k : s.skeletons)
+                for (const vec3 & p : k.joints) {
+                    float x = 0, y = 0;
+                    ASSERT_TRUE(project(vp, p, w, h, x, y)) << name_of(m);
+                    ASSERT_TRUE(x >= 0 && x <= float(w) && y >= 0 && y <= float(h)) << name_of(m) << " " << w << "x" << h << ": a joint is outside";
+                    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+                }
+            // Tight: the keyframes span most of the image in at least one direction.
+            EXPECT_GT(std::max((hi_x - lo_x) / float(w), (hi_y - lo_y) / float(h)), 0.6f) << name_of(m) << " " << w << "x" << h;
+            if (m == camera_mode::side) {
+                float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+                project(vp, s.skeletons.front().joints[0], w, h, x0, y0);
+                project(vp, s.skeletons.back().joints[0], w, h, x1, y1);
+                EXPECT_LT(x0, x1) << "side strips read left to right in time";
+            }
+        }
+    }
+}
+
 TEST_F(Render, Mp4RoundTrip) {
     const prediction_results r = small_results(12, 3, 4);
     for (auto [w, h] : {std::pair{160, 90}, std::pair{161, 91}}) {
