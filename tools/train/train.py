@@ -5,7 +5,7 @@ text (mean-pooled GloVe, assets/text/glove-100d.vocab) masked for 10 % of sample
 optional learned variance (hybrid loss). The network is tools/reference/mdmp_ref.py, i.e. exactly
 what the engine runs, and the result is written in the engine's model format.
 
-    /usr/bin/python3 tools/train/train.py --data /tmp/mdmp-train/cmu22-features.npz --minutes 110 \\
+    /usr/bin/python3 tools/train/train.py --data /tmp/mdmp-train/cmu22-features.npz --max-steps 1650 --minutes 82 \\
         -o assets/models/mdmp-cmu22-small.safetensors --log /tmp/mdmp-train/loss.csv
 
 Deterministic for a seed on the CPU (torch.use_deterministic_algorithms; one data order).
@@ -116,7 +116,8 @@ def main(argv=None):
     ap.add_argument("--minutes", type=float, default=110.0)
     ap.add_argument("--max-steps", type=int, default=0)
     ap.add_argument("--batch", type=int, default=32)
-    ap.add_argument("--lr", type=float, default=2e-4)
+    ap.add_argument("--lr", type=float, default=5e-4)
+    ap.add_argument("--clip", type=float, default=1.0, help="gradient-norm clipping (0: off)")
     ap.add_argument("--latent", type=int, default=256)
     ap.add_argument("--layers", type=int, default=4)
     ap.add_argument("--heads", type=int, default=4)
@@ -197,6 +198,8 @@ def main(argv=None):
             g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
         loss.backward()
+        if a.clip > 0:
+            torch.nn.utils.clip_grad_norm_(model.parameters(), a.clip)
         opt.step()
         step += 1
         val_mse = ""
