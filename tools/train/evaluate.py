@@ -68,7 +68,7 @@ def main(argv=None):
     N, P, F = cfg["n_frames"], cfg["prefix_frames"], cfg["n_feats"]
     diff = diffusion_ref.Diffusion(cfg)
     enc = glove_reference.read_vocab(os.path.join(ROOT, "assets", "text", "glove-100d.vocab"))
-    d = np.load(a.data)
+    d = dict(np.load(a.data))  # an NpzFile would re-read (and decompress) an array at every access
     off = d["offsets"]
     clips = [k for k in range(len(off) - 1) if d["split"][k] == "test" and off[k + 1] - off[k] >= P + 10]
     clips = clips[::a.every]

@@ -114,7 +114,8 @@ def main(argv=None):
     ap.add_argument("-o", "--out", required=True)
     ap.add_argument("--log", default="")
     ap.add_argument("--minutes", type=float, default=110.0)
-    ap.add_argument("--max-steps", type=int, default=0)
+    ap.add_argument("--max-steps", type=int, default=0, help="length of the learning-rate schedule (and a stop)")
+    ap.add_argument("--stop-after", type=int, default=0, help="stop after this step without changing the schedule (to repeat a timed run)")
     ap.add_argument("--batch", type=int, default=32)
     ap.add_argument("--lr", type=float, default=5e-4)
     ap.add_argument("--clip", type=float, default=1.0, help="gradient-norm clipping (0: off)")
@@ -185,7 +186,7 @@ def main(argv=None):
             os.replace(tmp, a.checkpoint)
 
     while True:
-        if a.max_steps and step >= a.max_steps:
+        if (a.max_steps and step >= a.max_steps) or (a.stop_after and step >= a.stop_after):
             break
         if time.time() - t0 > a.minutes * 60:
             break
