@@ -20,10 +20,12 @@ add_executable(mdmp_tests
   test-bvh.cpp
   test-dataset.cpp
   test-text-encoder.cpp
+  test-shipped-model.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE
   MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  MDMP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize"
   MDMP_BINARY="$<TARGET_FILE:mdmp>"
   MDMP_CMU22_DIR="${PROJECT_SOURCE_DIR}/../shared/data/cmu22")
@@ -57,6 +59,14 @@ add_test(NAME python_tools
   COMMAND ${MDMP_PYTHON} -m unittest discover -s tools/tests -t tools/tests
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(python_tools PROPERTIES TIMEOUT 600)
+
+# The README's demo at reduced size: the built-in model on 01_01.bvh (assimp-testmodels), rendered
+# headlessly; the check reads back every output.
+if(TARGET mdmp_render)
+  add_test(NAME demo_quick
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo-check.sh ${PROJECT_SOURCE_DIR} $<TARGET_FILE:mdmp> ${CMAKE_CURRENT_BINARY_DIR}/demo-quick)
+  set_tests_properties(demo_quick PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
 
 # Renderer tests (golden images, video round trips) live in tests/render/.
 if(TARGET mdmp_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)

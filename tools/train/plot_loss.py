@@ -1,0 +1,54 @@
+#!/usr/bin/env python3
+"""Plots a training log (train.py --log) as a PNG: training MSE and variational term (moving average
+over 50 steps) and the validation MSE. A resumed run appends to the log; the last row of a step wins.
+
+    /usr/bin/python3 tools/train/plot_loss.py /tmp/mdmp-train/loss.csv -o docs/images/training-loss.png
+"""
+import argparse
+import csv
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def read_log(path):
+    rows = {}
+    with open(path, newline="") as f:
+        for r in csv.DictReader(f):
+            rows[int(r["step"])] = r
+    steps = sorted(rows)
+    col = lambda k: np.array([float(rows[s][k]) if rows[s][k] else np.nan for s in steps])  # noqa: E731
+    return np.array(steps), col("seconds"), col("mse"), col("vb"), col("val_mse")
+
+
+def smooth(x, n=50):
+    k = np.ones(n) / n
+    return np.convolve(np.pad(x, (n - 1, 0), mode="edge"), k, mode="valid")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("log")
+    ap.add_argument("-o", "--out", required=True)
+    a = ap.parse_args(argv)
+    step, sec, mse, vb, val = read_log(a.log)
+    fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
+    ax.plot(step, smooth(mse), label="train MSE (x0, normalised)", color="#1f77b4")
+    ax.plot(step, smooth(vb) * 0.05, label="train 0.05 · variational term (bits)", color="#aaaaaa", lw=0.8)
+    ok = ~np.isnan(val)
+    ax.plot(step[ok], val[ok], "o-", label="validation MSE", color="#e8772e", ms=3)
+    ax.set_yscale("log")
+    ax.set_xlabel("step (batch 32)")
+    ax.set_title("mdmp-cmu22-small: %d steps, %.0f min on 2 CPU cores" % (step[-1], sec[-1] / 60), fontsize=10)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(a.out)
+    print("wrote %s: %d steps, final validation MSE %.4f" % (a.out, step[-1], val[ok][-1]))
+
+
+if __name__ == "__main__":
+    main()
