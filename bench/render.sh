@@ -24,14 +24,14 @@ echo "== clip: 196 frames, GT + 10 predictions, mode-divergence zones"
 "$build/render/mdmp_bench_render" --write-results "$dir/clip.npz"
 
 echo "== mdmp_bench_render (in process, after 3 warm-up frames), 1280x720"
-for msaa in 4 1; do
+for msaa in 4 2 1; do
   echo "-- MSAA $msaa"
   "$build/render/mdmp_bench_render" --msaa $msaa --dir "$dir/inproc" | tail -n 3
 done
 
 echo "== mdmp render CLI, end to end (process start, load, EGL, shader JIT, all frames written)"
 fps_of() { "$py" -c "import sys; print('%.1f' % (196 / float(sys.argv[1])))" "$1"; }
-for msaa in 4 1; do
+for msaa in 4 2 1; do
   for what in png mp4; do
     if [ $what = png ]; then out=(--out "$dir/png-$msaa"); else out=(--video "$dir/clip-$msaa.mp4"); fi
     /usr/bin/time -f "%e %U %S" -o "$dir/t" "$build/app/mdmp" render "$dir/clip.npz" "${out[@]}" --msaa $msaa --quiet
