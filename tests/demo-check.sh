@@ -4,6 +4,9 @@
 # strip and the still.
 set -euo pipefail
 root=$1 mdmp=$2 out=$3
+# Under AddressSanitizer: Mesa's dlopened driver keeps a few allocations to exit, reported as leaks
+# without symbols; the renderer's own code is leak-checked in process (tests/render).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"
 bvh=/usr/share/assimp/models/BVH/01_01.bvh
 if [ ! -f "$bvh" ]; then echo "SKIP: $bvh missing (Debian's assimp-testmodels)"; exit 77; fi
 rm -rf "$out"
