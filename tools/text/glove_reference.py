@@ -23,7 +23,8 @@ PHRASES = [
 
 
 def read_vocab(path):
-    b = open(path, "rb").read()
+    with open(path, "rb") as f:
+        b = f.read()
     assert b[:8] == b"MDMPGLV1"
     n, dim = struct.unpack("<II", b[8:16])
     at, words = 16, []

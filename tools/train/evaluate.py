@@ -60,6 +60,7 @@ def main(argv=None):
     ap.add_argument("--engine", default="", help="path of the mdmp binary: predict with it instead of the PyTorch reference")
     ap.add_argument("--reconstructed-prefix", action="store_true", help="score the model's own prefix frames (upstream); default: observed")
     ap.add_argument("--every", type=int, default=1, help="use every k-th test clip")
+    ap.add_argument("--skip-ablation", action="store_true", help="motion + text only (half the time; no motion-only column)")
     a = ap.parse_args(argv)
     tmp = tempfile.mkdtemp(prefix="mdmp-eval-")
     torch.set_num_threads(os.cpu_count())
@@ -92,7 +93,8 @@ def main(argv=None):
         motion = np.zeros((N, F), np.float32)
         motion[:G] = (feats - mean) / std
         text = glove_reference.encode(str(d["text"][k]), *enc)[0].astype(np.float32)
-        for key, te, g in (("model_text", text, cfg["guidance"]), ("model_motion_only", None, 1.0)):
+        passes = (("model_text", text, cfg["guidance"]), ("model_motion_only", None, 1.0))
+        for key, te, g in passes[:1] if a.skip_ablation else passes:
             if a.engine:
                 np.save(os.path.join(tmp, "in.npy"), feats.astype(np.float32))
                 cmd = [a.engine, "predict", os.path.join(tmp, "in.npy"), "--model", a.model, "--reps", str(a.reps), "--seed", str(a.seed + n),
@@ -117,7 +119,7 @@ def main(argv=None):
                 accumulate(res["model_text_best"], per_rep[0][0], np.min([m for _, m in per_rep], axis=0))
         if (n + 1) % 10 == 0:
             print("%d/%d clips, %.0f s" % (n + 1, len(clips), time.time() - t0), flush=True)
-    table = {k: summary(v) for k, v in res.items()}
+    table = {k: summary(v) for k, v in res.items() if v}
     short = {"zero_velocity": "zero-vel", "constant_velocity": "const-vel", "model_text": "text", "model_motion_only": "no-text",
              "model_text_mean_pose": "mean-pose", "model_text_best": "best-of-R"}
     print("horizon  " + "  ".join("%9s" % short[k] for k in table) + "   clips")

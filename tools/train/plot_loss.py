@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """Plots a training log (train.py --log) as a PNG: training MSE and variational term (moving average
 over 50 steps) and the validation MSE. A resumed run appends to the log; the last row of a step wins.
+Several logs are stages of one model (a run, then fine-tuning with --init): they are drawn one after
+the other, steps and time counted on, with a line where each new stage starts.
 
-    /usr/bin/python3 tools/train/plot_loss.py /tmp/mdmp-train/loss.csv -o docs/images/training-loss.png
+    /usr/bin/python3 tools/train/plot_loss.py /tmp/mdmp-train/loss.csv [stage2.csv ...] -o docs/images/training-loss.png
 """
 import argparse
 import csv
@@ -31,11 +33,19 @@ def smooth(x, n=50):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("log")
+    ap.add_argument("log", nargs="+")
     ap.add_argument("-o", "--out", required=True)
     a = ap.parse_args(argv)
-    step, sec, mse, vb, val = read_log(a.log)
+    parts, starts, s0, t0 = [], [], 0, 0.0
+    for path in a.log:
+        st, se, ms, v, vl = read_log(path)
+        parts.append((st + s0, se + t0, ms, v, vl))
+        starts.append(s0)
+        s0, t0 = s0 + st[-1], t0 + se[-1]
+    step, sec, mse, vb, val = (np.concatenate(c) for c in zip(*parts))
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
+    for i, s in enumerate(starts[1:]):
+        ax.axvline(s, color="#888888", lw=0.8, ls="--", label="fine-tuning starts" if i == 0 else None)
     ax.plot(step, smooth(mse), label="train MSE (x0, normalised)", color="#1f77b4")
     ax.plot(step, smooth(vb) * 0.05, label="train 0.05 · variational term (bits)", color="#aaaaaa", lw=0.8)
     ok = ~np.isnan(val)

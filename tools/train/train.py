@@ -74,16 +74,24 @@ class Windows:
         return torch.from_numpy(x), torch.from_numpy(mask), torch.from_numpy(te)
 
 
-def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0):
+def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, root_weight=1.0):
     ab = torch.from_numpy(sched.alphas_cumprod)[t].float().view(-1, 1, 1)
     xt = ab.sqrt() * x0 + (1 - ab).sqrt() * noise
     out = model(xt, t, x0, te, keep)
     F = 263
     x0_hat = out[..., :F]
     m = mask.unsqueeze(-1)
-    mse = ((x0 - x0_hat) ** 2 * m).sum() / (m.sum() * F)
+    err = (x0 - x0_hat) ** 2 * m
+    mse = err.sum() / (m.sum() * F)
+    fit = mse
+    if root_weight != 1.0:
+        # Root channels 0..3 (yaw velocity, planar velocity, height) weighted up: their errors are
+        # integrated into the trajectory, so a small bias there becomes metres of drift.
+        w = torch.ones(F, device=x0.device)
+        w[:4] = root_weight
+        fit = (err * w).sum() / (m.sum() * w.sum())
     if not lv:
-        return mse, mse, torch.zeros(())
+        return fit, mse, torch.zeros(())
     # Variational term with the mean detached (upstream's hybrid loss), in bits, mean over elements.
     frozen = torch.cat([x0_hat.detach(), out[..., F:]], dim=-1)
     _, logvar_p = diff.variance_from_output(frozen, t, xt.shape)
@@ -95,7 +103,7 @@ def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0):
     # t = 0: Gaussian negative log-likelihood of x0 (upstream used image-style discretised bins here).
     nll = 0.5 * (logvar_p + (x0 - mean_p) ** 2 * torch.exp(-logvar_p) + math.log(2 * math.pi)) / math.log(2.0)
     vb = torch.where((t == 0).view(-1, 1, 1), nll, kl).mean()
-    return mse + vb_weight * vb, mse, vb
+    return fit + vb_weight * vb, mse, vb
 
 
 def learning_rate(a, step):
@@ -137,6 +145,8 @@ def main(argv=None):
     ap.add_argument("--checkpoint", default="", help="save training state here every --checkpoint-every steps")
     ap.add_argument("--checkpoint-every", type=int, default=500)
     ap.add_argument("--resume", default="", help="continue from a --checkpoint file")
+    ap.add_argument("--init", default="", help="start from the weights of a --checkpoint file (fresh optimiser and schedule: fine-tuning)")
+    ap.add_argument("--root-weight", type=float, default=1.0, help="loss weight of the root channels 0..3 (1: the paper's plain MSE)")
     a = ap.parse_args(argv)
     if a.vb_weight < 0:
         a.vb_weight = 50 / 1000.0
@@ -177,6 +187,10 @@ def main(argv=None):
         torch.manual_seed(ck["seed"] + step)
         print("resumed from %s at step %d (%.0f min trained)" % (a.resume, step, done_s / 60), flush=True)
         t0 -= done_s
+    elif a.init:
+        ck = torch.load(a.init, map_location=device)
+        model.load_state_dict(ck["model"])
+        print("initialised from %s (step %d of its run)" % (a.init, ck["step"]), flush=True)
 
     def save_checkpoint():
         if a.checkpoint:
@@ -194,7 +208,7 @@ def main(argv=None):
         keep = torch.from_numpy((rng.random(a.batch) >= a.cond_mask_prob).astype(np.float32)).to(device)
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
         noise = torch.randn(x0.shape, device=device)
-        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight)
+        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight)
         for g in opt.param_groups:
             g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
@@ -218,6 +232,8 @@ def main(argv=None):
         if step % a.checkpoint_every == 0:
             save_checkpoint()
     save_checkpoint()
+    if log_file:
+        log_file.close()
     model.eval()
     mdmp_ref.save_model(a.out, model.cpu(), config, data["mean"], data["std"])
     print("wrote %s after %d steps, %.1f min" % (a.out, step, (time.time() - t0) / 60), flush=True)

@@ -1,0 +1,108 @@
+"""Tests of the trainer (tools/train/train.py): the loss weighting, the learning-rate schedule, and a
+tiny end-to-end run on synthetic features that is then fine-tuned with --init."""
+
+import contextlib
+import io
+import os
+import sys
+import tempfile
+import types
+import unittest
+
+import numpy as np
+import torch
+
+import _common
+
+sys.path.insert(0, os.path.join(_common.TOOLS, "train"))
+sys.path.insert(0, os.path.join(_common.TOOLS, "text"))
+import diffusion_ref  # noqa: E402
+import mdmp_ref  # noqa: E402
+import train  # noqa: E402
+
+torch.set_num_threads(min(2, os.cpu_count() or 1))
+
+
+class Zero(torch.nn.Module):
+    """Predicts x0 = 0, so the loss is the (weighted) mean square of x0 itself."""
+
+    def forward(self, xt, t, x0, te, keep):
+        return torch.zeros(xt.shape[0], xt.shape[1], 263)
+
+
+class Loss(unittest.TestCase):
+    def setUp(self):
+        g = torch.Generator().manual_seed(3)
+        self.x0 = torch.randn(2, 5, 263, generator=g)
+        self.mask = torch.tensor([[1, 1, 1, 0, 0], [1, 1, 1, 1, 1]], dtype=torch.float32)
+        cfg = {"diffusion_steps": 50, "noise_schedule": "cosine", "learned_variance": False, "n_feats": 263}
+        self.diff = diffusion_ref.Diffusion(cfg)
+        self.t = torch.tensor([0, 10])
+        self.noise = torch.zeros_like(self.x0)
+
+    def run_loss(self, w):
+        return train.losses(Zero(), self.diff, self.diff.schedule, self.x0, self.mask, None, None, self.t, self.noise, 0, root_weight=w)
+
+    def test_plain_mse_over_valid_frames(self):
+        fit, mse, _ = self.run_loss(1.0)
+        x, m = self.x0.numpy().astype(np.float64), self.mask.numpy().astype(bool)
+        want = (x[m] ** 2).mean()
+        self.assertAlmostEqual(float(mse), want, places=5)
+        self.assertAlmostEqual(float(fit), want, places=5)
+
+    def test_root_weight(self):
+        fit, mse, _ = self.run_loss(25.0)
+        x, m = self.x0.numpy().astype(np.float64), self.mask.numpy().astype(bool)
+        sq = x[m] ** 2                                      # [valid frames, 263]
+        w = np.ones(263)
+        w[:4] = 25.0
+        self.assertAlmostEqual(float(fit), (sq * w).sum() / (len(sq) * w.sum()), places=5)
+        self.assertAlmostEqual(float(mse), sq.mean(), places=5)  # the logged MSE stays unweighted
+
+
+class Schedule(unittest.TestCase):
+    def test_warmup_then_cosine_to_ten_percent(self):
+        a = types.SimpleNamespace(lr=1e-3, warmup=10, max_steps=110)
+        self.assertAlmostEqual(train.learning_rate(a, 0), 1e-4)
+        self.assertAlmostEqual(train.learning_rate(a, 9), 1e-3)
+        self.assertAlmostEqual(train.learning_rate(a, 10), 1e-3)
+        self.assertAlmostEqual(train.learning_rate(a, 60), 1e-3 * (0.1 + 0.45))
+        self.assertAlmostEqual(train.learning_rate(a, 110), 1e-4)
+        self.assertAlmostEqual(train.learning_rate(a, 500), 1e-4)
+
+
+def synthetic_corpus(path, clips=6, frames=40):
+    rng = np.random.default_rng(0)
+    feats = rng.standard_normal((clips * frames, 263)).astype(np.float32)
+    np.savez(path, features=feats, offsets=np.arange(clips + 1) * frames,
+             split=np.array(["train"] * (clips - 2) + ["val"] * 2), text=np.array(["a person walks forward"] * clips),
+             id=np.array(["c%d" % k for k in range(clips)]), mean=np.zeros(263, np.float32), std=np.ones(263, np.float32))
+
+
+class EndToEnd(unittest.TestCase):
+    def test_train_then_fine_tune_from_init(self):
+        with tempfile.TemporaryDirectory() as d:
+            data = os.path.join(d, "c.npz")
+            synthetic_corpus(data)
+            small = ["--data", data, "--frames", "32", "--prefix", "8", "--latent", "32", "--layers", "1", "--heads", "4", "--ff", "64",
+                     "--batch", "4", "--val-every", "1", "--minutes", "5"]
+            ck, first, second = (os.path.join(d, n) for n in ("ck.pt", "a.safetensors", "b.safetensors"))
+            with contextlib.redirect_stdout(io.StringIO()):
+                train.main(small + ["--max-steps", "3", "--warmup", "1", "--checkpoint", ck, "-o", first, "--log", os.path.join(d, "a.csv")])
+                self.assertEqual(torch.load(ck)["step"], 3)
+                # A vanishing learning rate: the fine-tuned weights are the checkpoint's.
+                train.main(small + ["--init", ck, "--lr", "1e-30", "--stop-after", "1", "--root-weight", "25", "-o", second])
+            ma, cfg, _ = mdmp_ref.load_model(first)
+            mb, _, _ = mdmp_ref.load_model(second)
+            self.assertEqual(cfg["n_frames"], 32)
+            for (ka, va), (kb, vb) in zip(ma.state_dict().items(), mb.state_dict().items()):
+                self.assertEqual(ka, kb)
+                torch.testing.assert_close(va, vb, rtol=0, atol=1e-6)
+            # and a fresh model (same seed) is not: --init really loaded the trained weights
+            fresh = mdmp_ref.build_model(cfg, seed=10)
+            diff = max(float((p - q).abs().max()) for p, q in zip(fresh.state_dict().values(), ma.state_dict().values()))
+            self.assertGreater(diff, 1e-5)
+
+
+if __name__ == "__main__":
+    unittest.main()
