@@ -83,13 +83,11 @@ def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, 
     m = mask.unsqueeze(-1)
     err = (x0 - x0_hat) ** 2 * m
     mse = err.sum() / (m.sum() * F)
-    fit = mse
-    if root_weight != 1.0:
-        # Root channels 0..3 (yaw velocity, planar velocity, height) weighted up: their errors are
-        # integrated into the trajectory, so a small bias there becomes metres of drift.
-        w = torch.ones(F, device=x0.device)
-        w[:4] = root_weight
-        fit = (err * w).sum() / (m.sum() * w.sum())
+    # Root channels 0..3 (yaw velocity, planar velocity, height) may be weighted up: their errors are
+    # integrated into the trajectory. With weight 1 this is exactly the MSE.
+    w = torch.ones(F, device=x0.device)
+    w[:4] = root_weight
+    fit = (err * w).sum() / (m.sum() * w.sum())
     if not lv:
         return fit, mse, torch.zeros(())
     # Variational term with the mean detached (upstream's hybrid loss), in bits, mean over elements.
