@@ -1,11 +1,14 @@
 #!/usr/bin/env python3
 """Test-split evaluation of a model against simple baselines, for the model card.
 
-For every test clip with at least prefix + 10 frames, the first window (196 frames or the whole clip)
-is predicted from its first 50 frames: MPJPE (mm, global positions, mean over repetitions and joints)
-at 0.5 … 5.5 s, only where the clip still has ground truth. Baselines: zero velocity (the last
-observed pose held) and constant velocity (the last observed velocity of every joint continued).
-Ablation: motion + text (guidance) vs motion only (text masked).
+For every test clip with at least prefix + 10 frames, one window (196 frames or the whole clip) is
+predicted from its first 50 frames: the clip's first window (default), or with --window random one at
+a seeded uniformly random start, as upstream's test loader crops its items (clips often begin with
+the person standing: about half of the first windows' prefix frames, against 30 % over whole clips).
+Score: MPJPE (mm, global positions, mean over repetitions and joints) at 0.5 … 5.5 s, only where the
+window still has ground truth. Baselines: zero velocity (the last observed pose held) and constant
+velocity (the last observed velocity of every joint continued). Ablation: motion + text (guidance)
+vs motion only (text masked).
 
 With --engine build/app/mdmp the predictions come from `mdmp predict` (about 3x faster than the PyTorch
 reference, the same numbers up to float rounding); by default every future starts from the observed
@@ -60,6 +63,8 @@ def main(argv=None):
     ap.add_argument("--engine", default="", help="path of the mdmp binary: predict with it instead of the PyTorch reference")
     ap.add_argument("--reconstructed-prefix", action="store_true", help="score the model's own prefix frames (upstream); default: observed")
     ap.add_argument("--every", type=int, default=1, help="use every k-th test clip")
+    ap.add_argument("--window", choices=("first", "random"), default="first",
+                    help="which window of a clip: its first, or one at a random start (upstream's crop)")
     ap.add_argument("--skip-ablation", action="store_true", help="motion + text only (half the time; no motion-only column)")
     a = ap.parse_args(argv)
     tmp = tempfile.mkdtemp(prefix="mdmp-eval-")
@@ -76,12 +81,15 @@ def main(argv=None):
     if a.limit:
         clips = clips[:a.limit]
     rng = np.random.default_rng(a.seed)
+    crop = np.random.default_rng(a.seed + 1)  # its own stream: the windows do not depend on --engine or --reps
     # model_*: mean over repetitions (upstream's MPJPE); model_text_mean_pose: the MPJPE of the mean pose
     # over repetitions; model_text_best: per horizon the best repetition (an oracle, for reference).
     res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}, "model_text_mean_pose": {}, "model_text_best": {}}
     t0 = time.time()
     for n, k in enumerate(clips):
-        feats = d["features"][off[k]:off[k + 1]][:N]
+        n_k = off[k + 1] - off[k]
+        s = int(crop.integers(0, n_k - N + 1)) if a.window == "random" and n_k > N else 0
+        feats = d["features"][off[k] + s:off[k + 1]][:N]
         G = len(feats)
         gt = humanml_ref.recover_from_ric_np(feats)                        # [G, 22, 3]
         last, prev = gt[P - 1], gt[P - 2]
@@ -127,7 +135,7 @@ def main(argv=None):
         print("%5s s  " % h + "  ".join("%9.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table) + "   %5d" % table["zero_velocity"][h][1])
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"model": a.model, "clips": len(clips), "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
+            json.dump({"model": a.model, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
                        "engine": "mdmp" if a.engine else "pytorch", "seconds": round(time.time() - t0), "mpjpe_mm": table}, f, indent=1)
 
 

@@ -1,0 +1,89 @@
+"""Tests of the model-card evaluation (tools/train/evaluate.py): which window of a test clip it
+scores, checked through the zero-velocity baseline computed here by hand."""
+
+import contextlib
+import io
+import json
+import os
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+import torch
+
+import _common
+
+sys.path.insert(0, os.path.join(_common.TOOLS, "train"))
+sys.path.insert(0, os.path.join(_common.TOOLS, "text"))
+import evaluate  # noqa: E402
+import humanml_ref  # noqa: E402
+import train  # noqa: E402
+
+torch.set_num_threads(min(2, os.cpu_count() or 1))
+
+N, P = 32, 8          # window and prefix frames of the tiny model
+LENGTHS = {"test_short": 32, "test_long": 90}
+
+
+def corpus(path):
+    rng = np.random.default_rng(1)
+    lengths = [40, 40, 40, 40] + list(LENGTHS.values())
+    feats = (0.3 * rng.standard_normal((sum(lengths), 263))).astype(np.float32)
+    np.savez(path, features=feats, offsets=np.concatenate([[0], np.cumsum(lengths)]),
+             split=np.array(["train", "train", "val", "val", "test", "test"]), text=np.array(["a person walks forward"] * 6),
+             id=np.array(["c%d" % k for k in range(6)]), mean=np.zeros(263, np.float32), std=np.ones(263, np.float32))
+    return feats, np.concatenate([[0], np.cumsum(lengths)])
+
+
+def zero_velocity_mm(window):
+    """MPJPE of holding the last observed pose, 0.5 s (10 frames) after the first predicted frame."""
+    xyz = humanml_ref.recover_from_ric_np(window)
+    return 1000 * np.linalg.norm(xyz[P + 10] - xyz[P - 1], axis=-1).mean()
+
+
+class Windows(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.TemporaryDirectory()
+        d = cls.dir.name
+        cls.data = os.path.join(d, "c.npz")
+        cls.feats, cls.off = corpus(cls.data)
+        cls.model = os.path.join(d, "m.safetensors")
+        with contextlib.redirect_stdout(io.StringIO()):
+            train.main(["--data", cls.data, "--frames", str(N), "--prefix", str(P), "--latent", "32", "--layers", "1", "--heads", "4",
+                        "--ff", "64", "--batch", "2", "--max-steps", "1", "--warmup", "1", "--minutes", "5", "-o", cls.model])
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.dir.cleanup()
+
+    def evaluate(self, window):
+        out = os.path.join(self.dir.name, window + ".json")
+        with contextlib.redirect_stdout(io.StringIO()):
+            evaluate.main(["--model", self.model, "--data", self.data, "--reps", "1", "--skip-ablation", "--window", window, "--json", out])
+        with open(out) as f:
+            r = json.load(f)
+        self.assertEqual(r["window"], window)
+        self.assertEqual(r["mpjpe_mm"]["zero_velocity"]["0.5"][1], 2)  # both test clips scored
+        self.assertTrue(np.isfinite(r["mpjpe_mm"]["model_text"]["0.5"][0]))
+        return r["mpjpe_mm"]["zero_velocity"]["0.5"][0]
+
+    def clip(self, k, start):
+        return self.feats[self.off[k] + start:self.off[k] + start + N]
+
+    def test_first_windows(self):
+        want = np.mean([zero_velocity_mm(self.clip(4, 0)), zero_velocity_mm(self.clip(5, 0))])
+        self.assertAlmostEqual(self.evaluate("first"), want, places=2)
+
+    def test_random_window_is_one_of_the_long_clip(self):
+        got = self.evaluate("random")
+        short = zero_velocity_mm(self.clip(4, 0))  # a clip of exactly one window has no other start
+        starts = [s for s in range(LENGTHS["test_long"] - N + 1) if abs(np.mean([short, zero_velocity_mm(self.clip(5, s))]) - got) < 1e-2]
+        self.assertEqual(len(starts), 1)
+        self.assertNotEqual(starts[0], 0)
+        self.assertEqual(self.evaluate("random"), got)  # seeded: the same window every run
+
+
+if __name__ == "__main__":
+    unittest.main()
