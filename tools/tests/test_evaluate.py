@@ -1,5 +1,6 @@
 """Tests of the model-card evaluation (tools/train/evaluate.py): which window of a test clip it
-scores, checked through the zero-velocity baseline computed here by hand."""
+scores, and its global and root-relative errors, checked through the zero-velocity baseline
+computed here by hand."""
 
 import contextlib
 import io
@@ -36,10 +37,14 @@ def corpus(path):
     return feats, np.concatenate([[0], np.cumsum(lengths)])
 
 
-def zero_velocity_mm(window):
-    """MPJPE of holding the last observed pose, 0.5 s (10 frames) after the first predicted frame."""
+def zero_velocity_mm(window, local=False):
+    """MPJPE of holding the last observed pose, 0.5 s (10 frames) after the first predicted frame;
+    local: both poses relative to their pelvis."""
     xyz = humanml_ref.recover_from_ric_np(window)
-    return 1000 * np.linalg.norm(xyz[P + 10] - xyz[P - 1], axis=-1).mean()
+    a, b = xyz[P + 10], xyz[P - 1]
+    if local:
+        a, b = a - a[0], b - b[0]
+    return 1000 * np.linalg.norm(a - b, axis=-1).mean()
 
 
 class Windows(unittest.TestCase):
@@ -67,6 +72,7 @@ class Windows(unittest.TestCase):
         self.assertEqual(r["window"], window)
         self.assertEqual(r["mpjpe_mm"]["zero_velocity"]["0.5"][1], 2)  # both test clips scored
         self.assertTrue(np.isfinite(r["mpjpe_mm"]["model_text"]["0.5"][0]))
+        self.local = r["mpjpe_mm"]["zero_velocity_local"]["0.5"][0]
         return r["mpjpe_mm"]["zero_velocity"]["0.5"][0]
 
     def clip(self, k, start):
@@ -75,6 +81,8 @@ class Windows(unittest.TestCase):
     def test_first_windows(self):
         want = np.mean([zero_velocity_mm(self.clip(4, 0)), zero_velocity_mm(self.clip(5, 0))])
         self.assertAlmostEqual(self.evaluate("first"), want, places=2)
+        local = np.mean([zero_velocity_mm(self.clip(4, 0), True), zero_velocity_mm(self.clip(5, 0), True)])
+        self.assertAlmostEqual(self.local, local, places=2)
 
     def test_random_window_is_one_of_the_long_clip(self):
         got = self.evaluate("random")

@@ -8,7 +8,8 @@ the person standing: about half of the first windows' prefix frames, against 30 
 Score: MPJPE (mm, global positions, mean over repetitions and joints) at 0.5 … 5.5 s, only where the
 window still has ground truth. Baselines: zero velocity (the last observed pose held) and constant
 velocity (the last observed velocity of every joint continued). Ablation: motion + text (guidance)
-vs motion only (text masked).
+vs motion only (text masked). Local columns (`*_local`): the same with the pelvis subtracted from
+every frame of prediction and ground truth, the error of the body's pose without its trajectory.
 
 With --engine build/app/mdmp the predictions come from `mdmp predict` (about 3x faster than the PyTorch
 reference, the same numbers up to float rounding); by default every future starts from the observed
@@ -48,6 +49,11 @@ def accumulate(acc, hs, mm):
         acc.setdefault(float(h), []).append(float(m))
 
 
+def root_relative(xyz):
+    """Root-relative positions: every joint minus the pelvis (joint 0) of its frame."""
+    return xyz - xyz[..., :1, :]
+
+
 def summary(acc):
     return {("%.1f" % h): (float(np.mean(v)), len(v)) for h, v in sorted(acc.items())}
 
@@ -84,7 +90,8 @@ def main(argv=None):
     crop = np.random.default_rng(a.seed + 1)  # its own stream: the windows do not depend on --engine or --reps
     # model_*: mean over repetitions (upstream's MPJPE); model_text_mean_pose: the MPJPE of the mean pose
     # over repetitions; model_text_best: per horizon the best repetition (an oracle, for reference).
-    res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}, "model_text_mean_pose": {}, "model_text_best": {}}
+    res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}, "model_text_mean_pose": {}, "model_text_best": {},
+           "zero_velocity_local": {}, "constant_velocity_local": {}, "model_text_local": {}}
     t0 = time.time()
     for n, k in enumerate(clips):
         n_k = off[k + 1] - off[k]
@@ -98,6 +105,8 @@ def main(argv=None):
         const = np.concatenate([gt[:P], last[None] + steps * (last - prev)[None]])[None]
         accumulate(res["zero_velocity"], *humanml_ref.mpjpe_by_horizon(zero, gt, P, 20, HORIZONS))
         accumulate(res["constant_velocity"], *humanml_ref.mpjpe_by_horizon(const, gt, P, 20, HORIZONS))
+        accumulate(res["zero_velocity_local"], *humanml_ref.mpjpe_by_horizon(root_relative(zero), root_relative(gt), P, 20, HORIZONS))
+        accumulate(res["constant_velocity_local"], *humanml_ref.mpjpe_by_horizon(root_relative(const), root_relative(gt), P, 20, HORIZONS))
         motion = np.zeros((N, F), np.float32)
         motion[:G] = (feats - mean) / std
         text = glove_reference.encode(str(d["text"][k]), *enc)[0].astype(np.float32)
@@ -122,6 +131,7 @@ def main(argv=None):
                 xyz = np.stack([humanml_ref.recover_from_ric_np(p) for p in pred])
             accumulate(res[key], *humanml_ref.mpjpe_by_horizon(xyz, gt, P, 20, HORIZONS))
             if key == "model_text":
+                accumulate(res["model_text_local"], *humanml_ref.mpjpe_by_horizon(root_relative(xyz), root_relative(gt), P, 20, HORIZONS))
                 accumulate(res["model_text_mean_pose"], *humanml_ref.mpjpe_by_horizon(xyz.mean(0)[None], gt, P, 20, HORIZONS))
                 per_rep = [humanml_ref.mpjpe_by_horizon(x[None], gt, P, 20, HORIZONS) for x in xyz]
                 accumulate(res["model_text_best"], per_rep[0][0], np.min([m for _, m in per_rep], axis=0))
@@ -129,7 +139,8 @@ def main(argv=None):
             print("%d/%d clips, %.0f s" % (n + 1, len(clips), time.time() - t0), flush=True)
     table = {k: summary(v) for k, v in res.items() if v}
     short = {"zero_velocity": "zero-vel", "constant_velocity": "const-vel", "model_text": "text", "model_motion_only": "no-text",
-             "model_text_mean_pose": "mean-pose", "model_text_best": "best-of-R"}
+             "model_text_mean_pose": "mean-pose", "model_text_best": "best-of-R",
+             "zero_velocity_local": "zero/local", "constant_velocity_local": "const/local", "model_text_local": "text/local"}
     print("horizon  " + "  ".join("%9s" % short[k] for k in table) + "   clips")
     for h in sorted({h for v in table.values() for h in v}, key=float):
         print("%5s s  " % h + "  ".join("%9.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table) + "   %5d" % table["zero_velocity"][h][1])
