@@ -2,7 +2,7 @@ add_executable(mdmp main.cpp builtin-assets.cpp)
 target_link_libraries(mdmp PRIVATE mdmp_engine)
 target_include_directories(mdmp PRIVATE ${PROJECT_SOURCE_DIR})
 
-# The default model (assets/models/, docs/model-card.md) and the GloVe vocabulary are compiled in
+# The default model (assets/models/mdmp-cmu22-small.md) and the GloVe vocabulary are compiled in
 # with .incbin, so `mdmp predict` needs no files. Without the model file the build still works and
 # `--model FILE` is required.
 enable_language(ASM)

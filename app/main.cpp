@@ -42,7 +42,7 @@ constexpr const char * predict_usage =
     "         [--reconstructed-prefix]\n"
     "         BVH/positions input: [--start S] [--duration S] [--map MAP.json] [--uniform-skeleton]\n"
     "  INPUT         HumanML3D features [T, 263] or 22-joint positions [T, 22, 3] (.npy, 20 fps), or a BVH file\n"
-    "  --model       model file; without it the built-in model (docs/model-card.md)\n"
+    "  --model       model file; without it the built-in model (assets/models/mdmp-cmu22-small.md)\n"
     "  --text        text prompt, encoded with the model's text encoder (guidance when the model has one)\n"
     "  --reps        number of predicted futures (their spread is the mode-divergence uncertainty)\n"
     "  --start/--duration  seconds of the input to use\n"
