@@ -47,13 +47,24 @@ std::string glove_encoder::default_path() {
 }
 
 std::vector<std::string> glove_encoder::tokenize(const std::string & text) {
+    const auto upper = [](char c) { return c >= 'A' && c <= 'Z'; };
+    const auto lower = [](char c) { return c >= 'a' && c <= 'z'; };
     std::vector<std::string> out;
     std::string cur;
-    for (char ch : text) {
-        const unsigned char c = uint8_t(ch);
-        if (c >= 'A' && c <= 'Z') cur += char(c - 'A' + 'a');
-        else if (c >= 'a' && c <= 'z') cur += char(c);
-        else if (!cur.empty()) out.push_back(std::move(cur)), cur.clear();
+    for (size_t i = 0; i < text.size(); ++i) {
+        const char c = text[i];
+        if (!upper(c) && !lower(c)) {
+            if (!cur.empty()) out.push_back(std::move(cur)), cur.clear();
+            continue;
+        }
+        // A capital starts a new word after a lower-case letter ("JumpTwist") or ends an acronym
+        // when a lower-case letter follows it ("GRSData" -> grs data): CMU labels run words together.
+        if (upper(c) && i > 0 && !cur.empty()) {
+            const char prev = text[i - 1];
+            const bool next_lower = i + 1 < text.size() && lower(text[i + 1]);
+            if (lower(prev) || (upper(prev) && next_lower)) out.push_back(std::move(cur)), cur.clear();
+        }
+        cur += upper(c) ? char(c - 'A' + 'a') : c;
     }
     if (!cur.empty()) out.push_back(cur);
     return out;

@@ -23,9 +23,9 @@ struct glove_encoder {
     // The default vocabulary: $MDMP_ASSETS/text/glove-100d.vocab, else the source tree's assets/.
     static std::string default_path();
 
-    // Lower-cases, splits on anything that is not a letter, drops a few function words, and averages
-    // the vectors of the known words. `known` (optional) receives the words used; no known word gives
-    // a zero vector.
+    // Splits on anything that is not a letter and where a capital starts a word ("JumpTwist"),
+    // lower-cases, drops a few function words, and averages the vectors of the known words. `known`
+    // (optional) receives the words used; no known word gives a zero vector.
     std::vector<float> encode(const std::string & text, std::vector<std::string> * known = nullptr) const;
     static std::vector<std::string> tokenize(const std::string & text);
 };

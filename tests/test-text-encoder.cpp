@@ -36,6 +36,10 @@ TEST(TextEncoder, MatchesThePythonReference) {
 TEST(TextEncoder, KnownPhrasesBehave) {
     const auto & e = encoder();
     EXPECT_EQ(glove_encoder::tokenize("A person's Walk-cycle, 2x!"), (std::vector<std::string>{"a", "person", "s", "walk", "cycle", "x"}));
+    // Run-together names split where a capital starts a word, acronyms stay whole.
+    EXPECT_EQ(glove_encoder::tokenize("JumpTwist walkFigure8 CleanedGRS GRSData ABCdef WALK"),
+              (std::vector<std::string>{"jump", "twist", "walk", "figure", "cleaned", "grs", "grs", "data", "ab", "cdef", "walk"}));
+    EXPECT_EQ(e.encode("JumpForward"), e.encode("jump forward"));
     // Case and punctuation do not matter; function words are dropped.
     EXPECT_EQ(e.encode("WALK!"), e.encode("walk"));
     EXPECT_EQ(e.encode("the walk"), e.encode("walk"));

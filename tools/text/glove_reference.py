@@ -18,6 +18,7 @@ PHRASES = [
     "playground - forward jumps, turn around",
     "the man is running in a circle counterclockwise",
     "xyzzy qwertz",
+    "JumpTwist walkFigure8 CleanedGRS",
     "",
 ]
 
@@ -37,8 +38,14 @@ def read_vocab(path):
     return {w: i for i, w in enumerate(words)}, scale, q, dim
 
 
+def tokenize(text):
+    """Runs of ASCII letters, lower-cased; a run is also split where a capital starts a new word
+    (run-together names: "JumpTwist" -> jump twist, "CleanedGRS" -> cleaned grs, "ABCdef" -> ab cdef)."""
+    return [w.lower() for w in re.findall(r"[A-Z]+(?![a-z])|[A-Z]?[a-z]+", text)]
+
+
 def encode(text, index, scale, q, dim):
-    words = [w for w in re.findall(r"[a-z]+", text.lower()) if w not in STOP and w in index]
+    words = [w for w in tokenize(text) if w not in STOP and w in index]
     if not words:
         return np.zeros(dim), words
     v = np.mean([scale[index[w]] * q[index[w]] for w in words], axis=0)
