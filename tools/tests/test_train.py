@@ -71,6 +71,15 @@ class Schedule(unittest.TestCase):
         self.assertAlmostEqual(train.learning_rate(a, 500), 1e-4)
 
 
+class Arguments(unittest.TestCase):
+    def test_resume_and_init_exclude_each_other(self):
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), self.assertRaises(SystemExit) as e:
+            train.main(["--data", "none.npz", "-o", "none.safetensors", "--resume", "a.pt", "--init", "b.pt"])
+        self.assertEqual(e.exception.code, 2)
+        self.assertIn("give one of them", err.getvalue())
+
+
 def synthetic_corpus(path, clips=6, frames=40):
     rng = np.random.default_rng(0)
     feats = rng.standard_normal((clips * frames, 263)).astype(np.float32)

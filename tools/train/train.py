@@ -146,6 +146,8 @@ def main(argv=None):
     ap.add_argument("--init", default="", help="start from the weights of a --checkpoint file (fresh optimiser and schedule: fine-tuning)")
     ap.add_argument("--root-weight", type=float, default=1.0, help="loss weight of the root channels 0..3 (1: the paper's plain MSE)")
     a = ap.parse_args(argv)
+    if a.resume and a.init:
+        ap.error("--resume continues a run and --init starts a new one from its weights: give one of them")
     if a.vb_weight < 0:
         a.vb_weight = 50 / 1000.0
 
