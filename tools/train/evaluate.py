@@ -92,6 +92,13 @@ def main(argv=None):
     # over repetitions; model_text_best: per horizon the best repetition (an oracle, for reference).
     res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}, "model_text_mean_pose": {}, "model_text_best": {},
            "zero_velocity_local": {}, "constant_velocity_local": {}, "model_text_local": {}}
+
+    def score(key, pred, gt, local=False):
+        """Global MPJPE by horizon into res[key]; with local also the root-relative one into res[key_local]."""
+        accumulate(res[key], *humanml_ref.mpjpe_by_horizon(pred, gt, P, 20, HORIZONS))
+        if local:
+            accumulate(res[key + "_local"], *humanml_ref.mpjpe_by_horizon(root_relative(pred), root_relative(gt), P, 20, HORIZONS))
+
     t0 = time.time()
     for n, k in enumerate(clips):
         n_k = off[k + 1] - off[k]
@@ -103,10 +110,8 @@ def main(argv=None):
         steps = np.arange(1, N - P + 1)[:, None, None]
         zero = np.concatenate([gt[:P], np.repeat(last[None], N - P, 0)])[None]
         const = np.concatenate([gt[:P], last[None] + steps * (last - prev)[None]])[None]
-        accumulate(res["zero_velocity"], *humanml_ref.mpjpe_by_horizon(zero, gt, P, 20, HORIZONS))
-        accumulate(res["constant_velocity"], *humanml_ref.mpjpe_by_horizon(const, gt, P, 20, HORIZONS))
-        accumulate(res["zero_velocity_local"], *humanml_ref.mpjpe_by_horizon(root_relative(zero), root_relative(gt), P, 20, HORIZONS))
-        accumulate(res["constant_velocity_local"], *humanml_ref.mpjpe_by_horizon(root_relative(const), root_relative(gt), P, 20, HORIZONS))
+        score("zero_velocity", zero, gt, local=True)
+        score("constant_velocity", const, gt, local=True)
         motion = np.zeros((N, F), np.float32)
         motion[:G] = (feats - mean) / std
         text = glove_reference.encode(str(d["text"][k]), *enc)[0].astype(np.float32)
@@ -129,10 +134,9 @@ def main(argv=None):
                 if not a.reconstructed_prefix:
                     pred[:, :P] = feats[:P]
                 xyz = np.stack([humanml_ref.recover_from_ric_np(p) for p in pred])
-            accumulate(res[key], *humanml_ref.mpjpe_by_horizon(xyz, gt, P, 20, HORIZONS))
+            score(key, xyz, gt, local=key == "model_text")
             if key == "model_text":
-                accumulate(res["model_text_local"], *humanml_ref.mpjpe_by_horizon(root_relative(xyz), root_relative(gt), P, 20, HORIZONS))
-                accumulate(res["model_text_mean_pose"], *humanml_ref.mpjpe_by_horizon(xyz.mean(0)[None], gt, P, 20, HORIZONS))
+                score("model_text_mean_pose", xyz.mean(0)[None], gt)
                 per_rep = [humanml_ref.mpjpe_by_horizon(x[None], gt, P, 20, HORIZONS) for x in xyz]
                 accumulate(res["model_text_best"], per_rep[0][0], np.min([m for _, m in per_rep], axis=0))
         if (n + 1) % 10 == 0:
