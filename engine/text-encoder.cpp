@@ -59,7 +59,7 @@ std::vector<std::string> glove_encoder::tokenize(const std::string & text) {
         }
         // A capital starts a new word after a lower-case letter ("JumpTwist") or ends an acronym
         // when a lower-case letter follows it ("GRSData" -> grs data): CMU labels run words together.
-        if (upper(c) && i > 0 && !cur.empty()) {
+        if (upper(c) && !cur.empty()) {  // cur holds letters, so text[i - 1] is one
             const char prev = text[i - 1];
             const bool next_lower = i + 1 < text.size() && lower(text[i + 1]);
             if (lower(prev) || (upper(prev) && next_lower)) out.push_back(std::move(cur)), cur.clear();
