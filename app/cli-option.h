@@ -1,6 +1,6 @@
 // Splits one "--key value" / "--key=value" / "--flag" argument; shared by the mdmp commands.
 #pragma once
-#include "engine/error.h"
+#include "engine/core/error.h"
 
 #include <algorithm>
 #include <string>

@@ -1,8 +1,8 @@
 // `mdmp render`: a results file to a PNG sequence, an MP4, a still or a keyframe strip, headless (EGL).
 // Registered in app/main.cpp under MDMP_HAVE_RENDER; errors are thrown and printed once by main().
 #include "app/cli-option.h"
-#include "engine/error.h"
-#include "engine/results.h"
+#include "engine/core/error.h"
+#include "engine/prediction/results.h"
 #include "render/build-scene.h"
 #include "render/egl-context.h"
 #include "render/frame-writer.h"

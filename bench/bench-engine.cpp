@@ -1,9 +1,9 @@
 // Engine benchmarks at full MDMP size (263 features, 196 frames, latent 512, 8 layers, 4 heads, ff 1024).
 // A random-weight model file is written once to $TMPDIR; the PyTorch peer (bench/torch_peer.py) loads the
-// same file. GFLOP/s counts GEMM FLOPs only (engine/forward.cpp: forward_flops).
-#include "engine/gemm.h"
-#include "engine/model.h"
-#include "engine/sampler.h"
+// same file. GFLOP/s counts GEMM FLOPs only (engine/network/forward.cpp: forward_flops).
+#include "engine/network/gemm.h"
+#include "engine/network/model.h"
+#include "engine/diffusion/sampler.h"
 
 #include <benchmark/benchmark.h>
 #include <cblas.h>

@@ -4,9 +4,9 @@
 //
 //   mdmp_bench_render [--frames 196] [--reps 10] [--width 1280] [--height 720] [--msaa 4] [--dir /tmp/x]
 //   mdmp_bench_render --write-results clip.npz     # the same clip as a results file (for the baseline)
-#include "engine/error.h"
+#include "engine/core/error.h"
 #include "render/build-scene.h"
-#include "render/demo-clip.h"
+#include "tests/support/demo-clip.h"
 #include "render/egl-context.h"
 #include "render/frame-writer.h"
 #include "render/renderer.h"

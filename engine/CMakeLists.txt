@@ -1,30 +1,10 @@
 add_library(mdmp_engine STATIC
-  error.cpp
-  atomic-file.cpp
-  npy.cpp
-  safetensors.cpp
-  model-config.cpp
-  model.cpp
-  thread-pool.cpp
-  gemm.cpp
-  kernels.cpp
-  forward.cpp
-  schedule.cpp
-  noise.cpp
-  sampler.cpp
-  humanml.cpp
-  humanml-features.cpp
-  bvh.cpp
-  bvh-export.cpp
-  dataset.cpp
-  text-encoder.cpp
-  uncertainty.cpp
-  metrics.cpp
-  npz.cpp
-  results.cpp
-  sha256.cpp
-  prediction.cpp
-  engine-thread.cpp
+  core/atomic-file.cpp core/error.cpp core/sha256.cpp core/thread-pool.cpp
+  formats/npy.cpp formats/npz.cpp formats/safetensors.cpp
+  network/forward.cpp network/gemm.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
+  diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
+  motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp
+  prediction/engine-thread.cpp prediction/metrics.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
 # Assets (the text-encoder vocabulary) are found in the source tree unless MDMP_ASSETS names a folder.
@@ -33,7 +13,7 @@ target_link_libraries(mdmp_engine
   PUBLIC Threads::Threads
   PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # GCC 12 reports false maybe-uninitialized warnings inside its own AVX-512 intrinsics when Eigen inlines them.
-set_source_files_properties(kernels.cpp bvh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 # Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.
 file(GLOB MDMP_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/maps/*.json)
@@ -46,4 +26,22 @@ list(LENGTH MDMP_MAP_FILES n_maps)
 string(APPEND MAPS_CPP "};\nextern const int builtin_maps_count = ${n_maps};\n}\n")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp.in "${MAPS_CPP}")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp COPYONLY)
-target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp retarget.cpp)
+target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp motion/retarget.cpp)
+
+# The default model (assets/models/mdmp-cmu22-small.md) and the GloVe vocabulary are compiled into the
+# engine with .incbin, so every target (mdmp, tests, benchmarks, later the viewer) runs without files.
+# Without the model file the build still works and a model file is required.
+enable_language(ASM)
+set(MDMP_BUILTIN_MODEL "${PROJECT_SOURCE_DIR}/assets/models/mdmp-cmu22-small.safetensors" CACHE FILEPATH "model compiled in as the default")
+set(MDMP_VOCAB_FILE "${PROJECT_SOURCE_DIR}/assets/text/glove-100d.vocab")
+if(EXISTS "${MDMP_BUILTIN_MODEL}")
+  set(MDMP_MODEL_INCBIN "    .incbin \"${MDMP_BUILTIN_MODEL}\"")
+  set(embedded ${MDMP_BUILTIN_MODEL} ${MDMP_VOCAB_FILE})
+else()
+  message(STATUS "mdmp: no ${MDMP_BUILTIN_MODEL}; building without a built-in model")
+  set(MDMP_MODEL_INCBIN "")
+  set(embedded ${MDMP_VOCAB_FILE})
+endif()
+configure_file(prediction/builtin-assets.S.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-assets.S @ONLY)
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/builtin-assets.S PROPERTIES OBJECT_DEPENDS "${embedded}")
+target_sources(mdmp_engine PRIVATE prediction/builtin-assets.cpp ${CMAKE_CURRENT_BINARY_DIR}/builtin-assets.S)

@@ -31,7 +31,6 @@ add_library(mdmp_render STATIC
   frame-writer.cpp
   png-encoder.cpp
   build-scene.cpp
-  demo-clip.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp
 )
 target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
@@ -52,6 +51,6 @@ endif()
 target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 
 if(MDMP_BUILD_BENCH)
-  add_executable(mdmp_bench_render ${PROJECT_SOURCE_DIR}/bench/bench-render.cpp)
+  add_executable(mdmp_bench_render ${PROJECT_SOURCE_DIR}/bench/bench-render.cpp ${PROJECT_SOURCE_DIR}/tests/support/demo-clip.cpp)
   target_link_libraries(mdmp_bench_render PRIVATE mdmp_render)
 endif()

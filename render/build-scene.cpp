@@ -1,7 +1,7 @@
 #include "render/build-scene.h"
 
-#include "engine/error.h"
-#include "engine/skeleton.h"
+#include "engine/core/error.h"
+#include "engine/motion/skeleton.h"
 #include "render/math.h"
 
 #include <algorithm>

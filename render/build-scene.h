@@ -4,7 +4,7 @@
 //   clip c = prepare_clip(mdmp::read_results("r.npz"), "r.npz", opts);   // validates, frames the camera
 //   scene s = frame_scene(c, opts, 60);
 #pragma once
-#include "engine/results.h"
+#include "engine/prediction/results.h"
 #include "render/scene.h"
 
 #include <string>

@@ -1,6 +1,6 @@
 #include "render/egl-context.h"
 
-#include "engine/error.h"
+#include "engine/core/error.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>

@@ -1,7 +1,7 @@
 #include "render/frame-writer.h"
 
-#include "engine/atomic-file.h"
-#include "engine/error.h"
+#include "engine/core/atomic-file.h"
+#include "engine/core/error.h"
 #include "render/png-encoder.h"
 #include "render/text.h"
 

@@ -1,6 +1,6 @@
 #include "render/gl.h"
 
-#include "engine/error.h"
+#include "engine/core/error.h"
 #include "render/egl-context.h"
 
 namespace mdmp::render {

@@ -1,6 +1,6 @@
 #include "render/png-encoder.h"
 
-#include "engine/error.h"
+#include "engine/core/error.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>

@@ -1,6 +1,6 @@
 #include "render/text.h"
 
-#include "engine/error.h"
+#include "engine/core/error.h"
 
 #include <ft2build.h>
 #include FT_FREETYPE_H

@@ -21,6 +21,7 @@ add_executable(mdmp_tests
   test-dataset.cpp
   test-text-encoder.cpp
   test-shipped-model.cpp
+  support/dataset.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE

@@ -1,8 +1,8 @@
-#include "engine/bvh-export.h"
-#include "engine/bvh.h"
-#include "engine/humanml-features.h"
-#include "engine/humanml.h"
-#include "engine/retarget.h"
+#include "engine/motion/bvh-export.h"
+#include "engine/motion/bvh.h"
+#include "engine/motion/humanml-features.h"
+#include "engine/motion/humanml.h"
+#include "engine/motion/retarget.h"
 #include "test-util.h"
 
 #include <cmath>

@@ -1,7 +1,7 @@
 // The mdmp command line end to end: a prediction on the small HumanML3D fixture model, and bad inputs
 // that must give one clear line, a non-zero exit and no output file.
-#include "engine/npy.h"
-#include "engine/results.h"
+#include "engine/formats/npy.h"
+#include "engine/prediction/results.h"
 #include "test-util.h"
 
 #include <sys/wait.h>

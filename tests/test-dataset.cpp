@@ -1,7 +1,7 @@
-#include "engine/dataset.h"
-#include "engine/humanml-features.h"
-#include "engine/humanml.h"
-#include "engine/npy.h"
+#include "tests/support/dataset.h"
+#include "engine/motion/humanml-features.h"
+#include "engine/motion/humanml.h"
+#include "engine/formats/npy.h"
 #include "test-util.h"
 
 using namespace mdmp;

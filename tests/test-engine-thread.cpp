@@ -1,6 +1,6 @@
-#include "engine/engine-thread.h"
-#include "engine/error.h"
-#include "engine/humanml.h"
+#include "engine/prediction/engine-thread.h"
+#include "engine/core/error.h"
+#include "engine/motion/humanml.h"
 #include "test-util.h"
 
 #include <chrono>

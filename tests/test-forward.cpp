@@ -1,4 +1,4 @@
-#include "engine/forward.h"
+#include "engine/network/forward.h"
 #include "test-util.h"
 
 using namespace mdmp;

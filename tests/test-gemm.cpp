@@ -1,6 +1,6 @@
-#include "engine/gemm.h"
-#include "engine/kernels.h"
-#include "engine/thread-pool.h"
+#include "engine/network/gemm.h"
+#include "engine/network/kernels.h"
+#include "engine/core/thread-pool.h"
 #include "test-util.h"
 
 #include <atomic>

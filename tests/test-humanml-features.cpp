@@ -1,5 +1,5 @@
-#include "engine/humanml-features.h"
-#include "engine/humanml.h"
+#include "engine/motion/humanml-features.h"
+#include "engine/motion/humanml.h"
 #include "test-util.h"
 
 #include <cmath>

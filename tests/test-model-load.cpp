@@ -1,5 +1,5 @@
-#include "engine/error.h"
-#include "engine/model.h"
+#include "engine/core/error.h"
+#include "engine/network/model.h"
 #include "test-util.h"
 
 #include <cstring>

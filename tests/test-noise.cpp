@@ -1,4 +1,4 @@
-#include "engine/noise.h"
+#include "engine/diffusion/noise.h"
 #include "test-util.h"
 
 #include <numeric>

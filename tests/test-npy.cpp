@@ -1,4 +1,4 @@
-#include "engine/npy.h"
+#include "engine/formats/npy.h"
 #include "test-util.h"
 
 using namespace mdmp;

@@ -1,5 +1,5 @@
-#include "engine/npz.h"
-#include "engine/results.h"
+#include "engine/formats/npz.h"
+#include "engine/prediction/results.h"
 #include "test-util.h"
 
 using namespace mdmp;

@@ -1,10 +1,10 @@
 // mdmp's prediction pipeline against the PyTorch/numpy reference (tools/reference/make_humanml_fixtures.py).
-#include "engine/humanml-features.h"
-#include "engine/humanml.h"
-#include "engine/metrics.h"
-#include "engine/uncertainty.h"
-#include "engine/npy.h"
-#include "engine/prediction.h"
+#include "engine/motion/humanml-features.h"
+#include "engine/motion/humanml.h"
+#include "engine/prediction/metrics.h"
+#include "engine/prediction/uncertainty.h"
+#include "engine/formats/npy.h"
+#include "engine/prediction/prediction.h"
 #include "test-util.h"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "engine/safetensors.h"
+#include "engine/formats/safetensors.h"
 #include "test-util.h"
 
 using namespace mdmp;

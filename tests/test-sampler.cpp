@@ -1,4 +1,4 @@
-#include "engine/sampler.h"
+#include "engine/diffusion/sampler.h"
 #include "test-util.h"
 
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "engine/schedule.h"
+#include "engine/diffusion/schedule.h"
 #include "test-util.h"
 
 using namespace mdmp;

@@ -1,9 +1,9 @@
 // The shipped model (assets/models/mdmp-cmu22-small.safetensors): it loads, names its text encoder,
 // and its prediction on a fixed prefix, text and seed matches the PyTorch reference stored by
 // tools/reference/make_shipped_reference.py (same seeded noise, re-implemented in noise_ref.py).
-#include "engine/sampler.h"
-#include "engine/sha256.h"
-#include "engine/text-encoder.h"
+#include "engine/diffusion/sampler.h"
+#include "engine/core/sha256.h"
+#include "engine/prediction/text-encoder.h"
 #include "test-util.h"
 
 using namespace mdmp;

@@ -1,4 +1,4 @@
-#include "engine/text-encoder.h"
+#include "engine/prediction/text-encoder.h"
 #include "test-util.h"
 
 #include <nlohmann/json.hpp>

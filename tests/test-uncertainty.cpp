@@ -1,7 +1,7 @@
-#include "engine/humanml.h"
-#include "engine/metrics.h"
-#include "engine/sha256.h"
-#include "engine/uncertainty.h"
+#include "engine/motion/humanml.h"
+#include "engine/prediction/metrics.h"
+#include "engine/core/sha256.h"
+#include "engine/prediction/uncertainty.h"
 #include "test-util.h"
 
 using namespace mdmp;

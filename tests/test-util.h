@@ -1,5 +1,5 @@
 #pragma once
-#include "engine/safetensors.h"
+#include "engine/formats/safetensors.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 // Renderer tests on headless EGL: context creation with no DISPLAY, golden images (with a tolerance),
 // invariants that do not depend on the goldens, MP4 round trips, determinism and error messages.
 // MDMP_UPDATE_GOLDEN=1 rewrites tests/render/golden/*.png from the current renderer.
-#include "engine/error.h"
-#include "engine/results.h"
+#include "engine/core/error.h"
+#include "engine/prediction/results.h"
 #include "render/build-scene.h"
-#include "render/demo-clip.h"
+#include "tests/support/demo-clip.h"
 #include "render/egl-context.h"
 #include "render/frame-writer.h"
 #include "render/math.h"

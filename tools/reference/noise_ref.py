@@ -1,4 +1,4 @@
-"""The engine's seeded noise (engine/noise.h), written again from its description so a PyTorch run can
+"""The engine's seeded noise (engine/diffusion/noise.h), written again from its description so a PyTorch run can
 use exactly the noise of `mdmp predict --seed S`: per (seed, repetition, draw) a xoshiro256** stream
 seeded by splitmix64, normals by Box-Muller in double precision, cast to float32.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Reference of the C++ GloVe text encoder (engine/text-encoder.cpp), for its golden test:
+"""Reference of the C++ GloVe text encoder (engine/prediction/text-encoder.cpp), for its golden test:
 writes tests/fixtures/glove-phrases.json with the encoding of a few phrases.
 
     /usr/bin/python3 tools/text/glove_reference.py assets/text/glove-100d.vocab -o tests/fixtures/glove-phrases.json

@@ -1,0 +1,186 @@
+#include "engine/network/forward.h"
+
+#include "engine/core/error.h"
+#include "engine/network/gemm.h"
+#include "engine/network/kernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace mdmp {
+
+forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p) : model(m), pool(p), max_batch(max_b) {
+    blas_use_caller_threads();
+    const model_config & c = m.config;
+    const size_t B = size_t(max_b), N = size_t(c.n_frames), S = size_t(c.seq_len()), D = size_t(c.latent_dim);
+    x_in.resize(B * N * size_t(c.n_feats));
+    h.resize(B * S * D);
+    qkv.resize(B * S * 3 * D);
+    attn.resize(B * S * D);
+    tmp.resize(B * S * D);
+    ff.resize(B * S * size_t(c.ff_size));
+    // Per-thread score buffers start at the same 64-byte phase, so a task's result (Eigen's reductions
+    // peel by alignment) does not depend on which thread ran it.
+    scores_stride = (S * S + 15) / 16 * 16;
+    scores.resize(size_t(p.size()) * scores_stride + 16);
+    support.resize(B * S * std::max<size_t>(D, size_t(c.out_feats())));
+    tok.resize(B * D);
+    tok2.resize(B * D);
+}
+
+namespace {
+
+enum class epilogue { none, gelu, relu };
+
+// C[M, N] = A[M, K] · W[N, K]ᵀ + bias, then the activation, split by rows over the pool.
+void linear(thread_pool & pool, const float * A, int M, int K, const float * W, int N, const float * bias, float * C, epilogue ep = epilogue::none) {
+    const int T = (pool.size() > 1 && M >= 64) ? pool.size() : 1;
+    pool.run(T, [&](int task, int) {
+        const int b = int((int64_t(M) * task / T) & ~15LL);
+        const int e = task + 1 == T ? M : int((int64_t(M) * (task + 1) / T) & ~15LL);
+        if (e <= b) return;
+        float * c = C + int64_t(b) * N;
+        gemm(true, e - b, N, K, A + int64_t(b) * K, K, W, K, c, N);
+        add_bias(c, e - b, N, N, bias);
+        if (ep == epilogue::gelu) gelu(c, size_t(e - b) * N);
+        else if (ep == epilogue::relu) relu(c, size_t(e - b) * N);
+    });
+}
+
+// For each sample b: C_b[rows, N] = att[rows, rows] · S_b[rows, N] + bias (GCN frame mixing).
+// Tasks are (sample, row block) pairs so one sample still uses every thread.
+void mix_frames(thread_pool & pool, int B, int rows, int N, const float * att, const float * S, int64_t s_stride, int lds, float * C, int64_t c_stride,
+                int ldc, const float * bias) {
+    const int T = pool.size();
+    const int blocks = std::max(1, (T + B - 1) / B);
+    pool.run(B * blocks, [&](int task, int) {
+        const int b = task / blocks, k = task % blocks;
+        const int r0 = rows * k / blocks, r1 = rows * (k + 1) / blocks;
+        if (r1 <= r0) return;
+        float * c = C + b * c_stride + int64_t(r0) * ldc;
+        gemm(false, r1 - r0, N, rows, att + int64_t(r0) * rows, rows, S + b * s_stride, lds, c, ldc);
+        add_bias(c, r1 - r0, N, ldc, bias);
+    });
+}
+
+} // namespace
+
+void forward(forward_state & st, const forward_inputs & in, float * out, forward_trace * trace) {
+    const mdmp_model & m = st.model;
+    const model_config & c = m.config;
+    thread_pool & pool = st.pool;
+    const int B = in.batch, N = c.n_frames, F = c.n_feats, D = c.latent_dim, S = c.seq_len(), H = c.num_heads, hd = c.head_dim();
+    const int Fo = c.out_feats(), FF = c.ff_size;
+    if (B < 1 || B > st.max_batch) fail("forward: batch %d outside [1, %d] of this state", B, st.max_batch);
+    const float * pe = m.pe.data(); // row r = pe[r, 0, :]
+
+    // 1. Prefix injection into the model input (every step; the output's prefix is not pasted).
+    const size_t motion_len = size_t(N) * F;
+    for (int b = 0; b < B; ++b) {
+        float * dst = st.x_in.data() + b * motion_len;
+        std::memcpy(dst, in.x + b * motion_len, motion_len * sizeof(float));
+        if (in.motion && in.prefix_frames > 0)
+            std::memcpy(dst, in.motion + b * motion_len, size_t(std::min(in.prefix_frames, N)) * F * sizeof(float));
+    }
+
+    // 2. Timestep token: Linear-SiLU-Linear(pe[t]) + embed_text(text or zeros) + pe[0].
+    for (int b = 0; b < B; ++b) {
+        const int64_t t = in.t[b];
+        if (t < 0 || t >= m.pe_rows) fail("forward: timestep %lld outside the positional table", (long long) t);
+        std::memcpy(st.tok2.data() + size_t(b) * D, pe + t * D, size_t(D) * sizeof(float));
+    }
+    gemm(true, B, D, D, st.tok2.data(), D, m.time_w0.data(), D, st.tok.data(), D);
+    add_bias(st.tok.data(), B, D, D, m.time_b0.data());
+    silu(st.tok.data(), size_t(B) * D);
+    gemm(true, B, D, D, st.tok.data(), D, m.time_w2.data(), D, st.tok2.data(), D);
+    add_bias(st.tok2.data(), B, D, D, m.time_b2.data());
+    if (c.text_cond) {
+        add_bias(st.tok2.data(), B, D, D, m.text_b.data());
+        if (!c.text_always_masked && in.text_embed) {
+            const int E = c.text_embed_dim;
+            for (int b = 0; b < B; ++b) {
+                if (in.text_keep && in.text_keep[b] == 0.0f) continue; // masked: embed_text(0) = bias
+                gemm(true, 1, D, E, in.text_embed + size_t(b) * E, E, m.text_w.data(), E, st.tok2.data() + size_t(b) * D, D, 1.0f);
+            }
+        }
+    }
+    for (int b = 0; b < B; ++b) {
+        float * row = st.h.data() + size_t(b) * S * D;
+        for (int j = 0; j < D; ++j) row[j] = st.tok2[size_t(b) * D + j] + pe[j];
+    }
+
+    // 3. Input process into rows 1..N of each sample, then + pe[1..N].
+    if (c.use_gcn) {
+        gemm(pool, false, B * N, D, F, st.x_in.data(), F, m.input_w.data(), D, st.support.data(), D);
+        mix_frames(pool, B, N, D, m.input_att.data(), st.support.data(), int64_t(N) * D, D, st.h.data() + D, int64_t(S) * D, D, m.input_b.data());
+    } else {
+        for (int b = 0; b < B; ++b)
+            linear(pool, st.x_in.data() + size_t(b) * motion_len, N, F, m.input_w.data(), D, m.input_b.data(), st.h.data() + (size_t(b) * S + 1) * D);
+    }
+    if (trace) {
+        trace->input.assign(size_t(B) * N * D, 0.0f);
+        for (int b = 0; b < B; ++b)
+            std::memcpy(trace->input.data() + size_t(b) * N * D, st.h.data() + (size_t(b) * S + 1) * D, size_t(N) * D * sizeof(float));
+        trace->layers.clear();
+    }
+    pool.parallel_for(int64_t(B) * N, 64, [&](int64_t r0, int64_t r1, int) {
+        for (int64_t r = r0; r < r1; ++r) {
+            const int64_t b = r / N, f = r % N;
+            float * row = st.h.data() + (b * S + 1 + f) * D;
+            const float * p = pe + (1 + f) * D;
+            for (int j = 0; j < D; ++j) row[j] += p[j];
+        }
+    });
+
+    // 4. Post-norm transformer encoder layers.
+    const int M = B * S;
+    const float scale = 1.0f / std::sqrt(float(hd));
+    for (int l = 0; l < c.num_layers; ++l) {
+        const mdmp_layer & L = m.layers[size_t(l)];
+        linear(pool, st.h.data(), M, D, L.qkv_w.data(), 3 * D, L.qkv_b.data(), st.qkv.data());
+        pool.run(B * H, [&](int task, int thread) {
+            const int b = task / H, hh = task % H;
+            const float * q = st.qkv.data() + size_t(b) * S * 3 * D + size_t(hh) * hd;
+            const float * k = q + D;
+            const float * v = q + 2 * D;
+            float * sc = st.scores.data() + size_t(thread) * st.scores_stride;
+            gemm(true, S, S, hd, q, 3 * D, k, 3 * D, sc, S);
+            for (size_t i = 0; i < size_t(S) * S; ++i) sc[i] *= scale;
+            softmax_rows(sc, S, S, S);
+            gemm(false, S, hd, S, sc, S, v, 3 * D, st.attn.data() + size_t(b) * S * D + size_t(hh) * hd, D);
+        });
+        linear(pool, st.attn.data(), M, D, L.out_w.data(), D, L.out_b.data(), st.tmp.data());
+        pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
+            residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln1_w.data(), L.ln1_b.data(), c.layer_norm_eps);
+        });
+        linear(pool, st.h.data(), M, D, L.ff1_w.data(), FF, L.ff1_b.data(), st.ff.data(),
+               c.activation == activation_kind::gelu ? epilogue::gelu : epilogue::relu);
+        linear(pool, st.ff.data(), M, FF, L.ff2_w.data(), D, L.ff2_b.data(), st.tmp.data());
+        pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
+            residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln2_w.data(), L.ln2_b.data(), c.layer_norm_eps);
+        });
+        if (trace) trace->layers.emplace_back(st.h.begin(), st.h.begin() + size_t(M) * D);
+    }
+
+    // 5. Output process on rows 1..N (the timestep token is dropped).
+    if (c.use_gcn) {
+        gemm(pool, false, M, Fo, D, st.h.data(), D, m.output_w.data(), Fo, st.support.data(), Fo);
+        mix_frames(pool, B, N, Fo, m.output_att.data(), st.support.data() + Fo, int64_t(S) * Fo, Fo, out, int64_t(N) * Fo, Fo, m.output_b.data());
+    } else {
+        for (int b = 0; b < B; ++b)
+            linear(pool, st.h.data() + (size_t(b) * S + 1) * D, N, D, m.output_w.data(), Fo, m.output_b.data(), out + size_t(b) * N * Fo);
+    }
+}
+
+double forward_flops(const model_config & c) {
+    const double N = c.n_frames, S = c.seq_len(), D = c.latent_dim, F = c.n_feats, Fo = c.out_feats(), FF = c.ff_size;
+    double f = 0;
+    f += 2 * N * F * D + (c.use_gcn ? 2 * N * N * D : 0);
+    f += 2 * 2 * D * D;
+    f += c.num_layers * (2 * S * D * 3 * D + 2 * S * S * D * 2 + 2 * S * D * D + 2 * 2 * S * D * FF);
+    f += 2 * N * D * Fo + (c.use_gcn ? 2 * N * N * Fo : 0);
+    return f;
+}
+
+} // namespace mdmp

@@ -1,0 +1,72 @@
+// MDMP forward pass: x_t (+ prefix, timestep, text) -> x̂0 (and variance channels), reference §1.
+// The model is immutable; forward_state holds every buffer, sized once for a maximum batch.
+#pragma once
+#include "engine/network/model.h"
+#include "engine/core/thread-pool.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <new>
+#include <vector>
+
+namespace mdmp {
+
+struct forward_inputs {
+    int batch = 1;
+    const float * x = nullptr;          // [B, N, F] noisy motion x_t (normalised)
+    const int64_t * t = nullptr;        // [B] timesteps, 0 .. T-1
+    const float * motion = nullptr;     // [B, N, F] observed motion (normalised); frames < prefix replace x_t's. nullptr: no prefix
+    int prefix_frames = 0;
+    const float * text_embed = nullptr; // [B, E]; nullptr = all masked. Ignored with text_always_masked
+    const float * text_keep = nullptr;  // [B] 1 = use text, 0 = masked; nullptr = all used
+};
+
+// Optional copies of intermediate activations (tests and teaching; allocates).
+struct forward_trace {
+    std::vector<float> input;               // [B, N, D] input process output
+    std::vector<std::vector<float>> layers; // per layer [B, N+1, D]
+};
+
+// 64-byte aligned storage: vectorised reductions peel by address, so fixed alignment keeps results
+// independent of where the heap happened to put a buffer.
+template <typename T>
+struct aligned64 {
+    using value_type = T;
+    aligned64() = default;
+    template <typename U> aligned64(const aligned64<U> &) {}
+    T * allocate(size_t n) {
+        void * p = ::operator new(n * sizeof(T), std::align_val_t(64));
+        return static_cast<T *>(p);
+    }
+    void deallocate(T * p, size_t) { ::operator delete(p, std::align_val_t(64)); }
+    bool operator==(const aligned64 &) const { return true; }
+};
+using fvec = std::vector<float, aligned64<float>>;
+
+struct forward_state {
+    forward_state(const mdmp_model & model, int max_batch, thread_pool & pool);
+
+    const mdmp_model & model;
+    thread_pool & pool;
+    int max_batch;
+
+    fvec x_in;    // [B, N, F]
+    fvec h;       // [B, S, D]
+    fvec qkv;     // [B, S, 3D]
+    fvec attn;    // [B, S, D]
+    fvec tmp;     // [B, S, D]
+    fvec ff;      // [B, S, ff]
+    fvec scores;  // [threads, S, S], rows of thread k at k·scores_stride
+    size_t scores_stride = 0;
+    fvec support; // [B, S, max(D, Fo)]
+    fvec tok;     // [B, D]
+    fvec tok2;    // [B, D]
+};
+
+// out: [B, N, Fo]. No allocation unless a trace is requested.
+void forward(forward_state & st, const forward_inputs & in, float * out, forward_trace * trace = nullptr);
+
+// FLOPs of one forward per sample (GEMMs only), for benchmarks.
+double forward_flops(const model_config & c);
+
+} // namespace mdmp
