@@ -49,6 +49,9 @@ foreach(variant FixedVariance LearnedVariance)
                        SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
 
+# The include rules of the architecture (app -> render -> engine; engine folders one way).
+add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-layering.sh ${PROJECT_SOURCE_DIR})
+
 # C++-written results read back by the Python reader (numpy, no pickles).
 add_test(NAME results_cross_check
   COMMAND ${CMAKE_COMMAND} -E env MDMP_PYTHON=${MDMP_PYTHON} PYTHONPATH=${PROJECT_SOURCE_DIR}/tools/tests:${PROJECT_SOURCE_DIR}/tools
