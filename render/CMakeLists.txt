@@ -26,7 +26,9 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp.in ${CMAKE_CURRE
 add_library(mdmp_render STATIC
   egl-context.cpp
   gl.cpp
+  gl-state.cpp
   renderer.cpp
+  renderer-resources.cpp
   text.cpp
   frame-writer.cpp
   png-encoder.cpp

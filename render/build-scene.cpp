@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 namespace mdmp::render {
 
@@ -13,7 +14,7 @@ namespace {
 
 constexpr int J = skeleton::n_joints;
 
-using palette = std::array<rgba, 5>; // right leg, left leg, spine, right arm, left arm
+using palette = chain_palette; // right leg, left leg, spine, right arm, left arm
 // Right side darker, left side lighter in every palette, so the sides read apart in print and in grey.
 constexpr palette gt_palette = {{{0.12f, 0.33f, 0.60f, 1}, {0.45f, 0.72f, 0.92f, 1}, {0.25f, 0.50f, 0.75f, 1},
                                  {0.10f, 0.28f, 0.55f, 1}, {0.50f, 0.78f, 0.95f, 1}}};
@@ -41,17 +42,27 @@ vec3 joint_at(const std::vector<float> & xyz, size_t frame, int j) {
     return {p[0], p[1], p[2]};
 }
 
-std::array<vec3, 22> pose(const std::vector<float> & xyz, size_t frame) {
-    std::array<vec3, 22> a;
+pose_22 pose(const std::vector<float> & xyz, size_t frame) {
+    pose_22 a;
     for (int j = 0; j < J; ++j) a[size_t(j)] = joint_at(xyz, frame, j);
     return a;
 }
 
-std::array<vec3, 22> rep_pose(const clip & c, int rep, int frame) {
-    std::array<vec3, 22> a;
+pose_22 rep_pose(const clip & c, int rep, int frame) {
+    pose_22 a;
     const size_t base = (size_t(rep) * size_t(c.r.frames) + size_t(frame)) * J * 3;
     for (int j = 0; j < J; ++j) a[size_t(j)] = {c.r.pred_xyz[base + size_t(j) * 3], c.r.pred_xyz[base + size_t(j) * 3 + 1], c.r.pred_xyz[base + size_t(j) * 3 + 2]};
     return a;
+}
+
+// The chain each joint ends (its colour); the pelvis, which starts every chain, takes the spine's.
+std::array<int, J> joint_chain_table() {
+    constexpr int spine = 2;
+    std::array<int, J> t{};
+    t.fill(spine);
+    for (size_t c = 0; c < skeleton::chains.size(); ++c)
+        for (int k = 1; k < skeleton::chains[c].n; ++k) t[size_t(skeleton::chains[c].joints[size_t(k)])] = int(c);
+    return t;
 }
 
 vec3 preset_direction(camera_mode m) {
@@ -65,7 +76,7 @@ vec3 preset_direction(camera_mode m) {
 
 // Distance at which a sphere of radius r fills the narrower field of view with a margin.
 float fit_distance(float r, float fov_y_deg, float aspect) {
-    const float half_y = fov_y_deg * 3.14159265f / 360.0f;
+    const float half_y = fov_y_deg * std::numbers::pi_v<float> / 360.0f;
     const float half_x = std::atan(std::tan(half_y) * aspect);
     return 1.06f * r / std::sin(std::min(half_y, half_x));
 }
@@ -80,7 +91,7 @@ camera_desc fit_points(const std::vector<vec3> & pts, vec3 dir, vec3 up, float f
         for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], p[a]), hi[a] = std::max(hi[a], p[a]);
     const vec3 target = (lo + hi) * 0.5f;
     const vec3 right = normalize(cross(up, dir)), cam_up = cross(dir, right);
-    const float ty = std::tan(fov_y_deg * 3.14159265f / 360.0f) / 1.06f, tx = ty * aspect;
+    const float ty = std::tan(fov_y_deg * std::numbers::pi_v<float> / 360.0f) / 1.06f, tx = ty * aspect;
     float d = 0.5f, r = 0.1f;
     for (const vec3 & p : pts) {
         const vec3 q = p - target;
@@ -100,7 +111,7 @@ camera_desc fit_points(const std::vector<vec3> & pts, vec3 dir, vec3 up, float f
 vec3 follow_target(const clip & c, const scene_options & opt, int frame) {
     vec3 t{};
     for (int f = 0; f <= frame; ++f) {
-        const std::array<vec3, 22> h = highlighted_joints(c, opt, f);
+        const pose_22 h = highlighted_joints(c, opt, f);
         const vec3 root{h[0][0], c.bound_center[1], h[0][2]};
         t = f == 0 ? root : t + (root - t) * 0.12f;
     }
@@ -108,6 +119,20 @@ vec3 follow_target(const clip & c, const scene_options & opt, int frame) {
 }
 
 } // namespace
+
+skeleton_draw skeleton_22(const pose_22 & joints, const chain_palette & colors, float joint_radius_m, float bone_radius_m, bool detailed) {
+    static const std::array<int, J> chain_of = joint_chain_table();
+    skeleton_draw k;
+    k.joints.assign(joints.begin(), joints.end());
+    k.parents.assign(skeleton::parents.begin(), skeleton::parents.end());
+    k.colors.resize(J);
+    for (int j = 0; j < J; ++j) k.colors[size_t(j)] = colors[size_t(chain_of[size_t(j)])];
+    k.joint_radius_m = joint_radius_m;
+    k.bone_radius_m = bone_radius_m;
+    k.detailed = detailed;
+    k.contact_joints = {skeleton::pelvis, skeleton::l_ankle, skeleton::r_ankle, skeleton::l_foot, skeleton::r_foot};
+    return k;
+}
 
 camera_mode parse_camera_mode(const std::string & s) {
     if (s == "front") return camera_mode::front;
@@ -136,7 +161,7 @@ const char * name_of(zone_stat z) {
     return n[int(z)];
 }
 
-std::array<vec3, 22> highlighted_joints(const clip & c, const scene_options & opt, int frame) {
+pose_22 highlighted_joints(const clip & c, const scene_options & opt, int frame) {
     if (opt.rep >= 0) return rep_pose(c, opt.rep, frame);
     return pose(c.mean_xyz, size_t(frame));
 }
@@ -164,7 +189,7 @@ float zone_radius(const clip & c, const scene_options & opt, int frame, int j) {
 
 float mpjpe_mm_at(const clip & c, const scene_options & opt, int frame) {
     if (frame >= c.r.gt_frames) return -1;
-    const std::array<vec3, 22> h = highlighted_joints(c, opt, frame);
+    const pose_22 h = highlighted_joints(c, opt, frame);
     float s = 0;
     for (int j = 0; j < J; ++j) s += length(h[size_t(j)] - joint_at(c.r.gt_xyz, size_t(frame), j));
     return 1000.0f * s / float(J);
@@ -186,7 +211,7 @@ clip prepare_clip(prediction_results r, const std::string & where, const scene_o
     if (opt.rep < -1) fail("--rep %d: expected a repetition index or -1 (the mean)", opt.rep);
     if (!(opt.zone_scale > 0) || !std::isfinite(opt.zone_scale)) fail("--zone-scale %g: expected a positive number", double(opt.zone_scale));
     for (int j : opt.zone_joints)
-        if (j < 0 || j >= J) fail("zone joint %d is outside 0..21", j);
+        if (j < 0 || j >= J) fail("zone joint %d is outside 0..%d", j, J - 1);
     auto need = [&](const std::vector<float> & a, size_t n, const char * name) {
         if (a.empty()) fail("%s: --zones %s needs the array '%s', which the file lacks", w, name_of(opt.zones), name);
         if (a.size() != n) fail("%s: array '%s' has %zu values, expected %zu", w, name, a.size(), n);
@@ -242,7 +267,7 @@ camera_desc make_camera(const clip & c, const scene_options & opt, int frame) {
     vec3 target = c.bound_center;
     float radius = c.bound_radius;
     if (opt.camera == camera_mode::orbit) {
-        const float a = 3.14159265f * float(frame) / float(std::max(c.frames, 1)); // half a turn over the clip
+        const float a = std::numbers::pi_v<float> * float(frame) / float(std::max(c.frames, 1)); // half a turn over the clip
         const vec3 d0 = preset_direction(camera_mode::three_quarter);
         dir = normalize({d0[0] * std::cos(a) + d0[2] * std::sin(a), d0[1], -d0[0] * std::sin(a) + d0[2] * std::cos(a)});
     } else if (opt.camera == camera_mode::follow) {
@@ -254,7 +279,7 @@ camera_desc make_camera(const clip & c, const scene_options & opt, int frame) {
             for (const vec3 & p : rep_pose(c, k, frame)) cover(p, 0.05f);
         if (frame < c.r.gt_frames)
             for (int j = 0; j < J; ++j) cover(joint_at(c.r.gt_xyz, size_t(frame), j), 0.05f);
-        const std::array<vec3, 22> h = highlighted_joints(c, opt, frame);
+        const pose_22 h = highlighted_joints(c, opt, frame);
         for (int j = 0; j < J; ++j) cover(h[size_t(j)], zone_radius(c, opt, frame, j));
         radius = std::max(r, 1.1f);
         dir = preset_direction(camera_mode::three_quarter);
@@ -301,7 +326,7 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
     base_scene(s, c, opt, make_camera(c, opt, frame));
     const bool observed = frame < c.r.prefix_frames;
     const bool has_gt = opt.show_gt && frame < c.r.gt_frames;
-    const std::array<vec3, 22> h = highlighted_joints(c, opt, frame);
+    const pose_22 h = highlighted_joints(c, opt, frame);
 
     // Root trails on the floor: GT (grey while observed, then blue) and the highlighted prediction.
     if (opt.trails) {
@@ -321,27 +346,20 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
         const int f = frame - g * std::max(opt.ghost_step, 1);
         if (f < 0) continue;
         const bool obs_g = f < c.r.prefix_frames;
-        skeleton_draw k;
-        k.joints = obs_g && f < c.r.gt_frames ? pose(c.r.gt_xyz, size_t(f)) : highlighted_joints(c, opt, f);
-        k.chain_colors = pale(obs_g ? observed_palette : pred_palette, 0.45f + 0.4f * float(g) / float(opt.ghosts + 1));
-        k.detailed = false;
-        k.joint_radius_m = 0.028f;
-        k.bone_radius_m = 0.016f;
-        s.skeletons.push_back(k);
+        s.skeletons.push_back(skeleton_22(obs_g && f < c.r.gt_frames ? pose(c.r.gt_xyz, size_t(f)) : highlighted_joints(c, opt, f),
+                                          pale(obs_g ? observed_palette : pred_palette, 0.45f + 0.4f * float(g) / float(opt.ghosts + 1)),
+                                          0.028f, 0.016f, false));
     }
     if (observed) {
-        skeleton_draw k;
-        k.joints = has_gt ? pose(c.r.gt_xyz, size_t(frame)) : h;
-        k.chain_colors = observed_palette;
-        s.skeletons.push_back(k);
+        s.skeletons.push_back(skeleton_22(has_gt ? pose(c.r.gt_xyz, size_t(frame)) : h, observed_palette));
     } else {
-        if (has_gt) s.skeletons.push_back({pose(c.r.gt_xyz, size_t(frame)), gt_palette, 0.035f, 0.022f, true});
+        if (has_gt) s.skeletons.push_back(skeleton_22(pose(c.r.gt_xyz, size_t(frame)), gt_palette));
         if (opt.show_reps && c.r.reps > 1)
             for (int k = 0; k < c.r.reps; ++k) {
                 if (k == opt.rep) continue;
-                s.skeletons.push_back({rep_pose(c, k, frame), pale(pred_palette, 0.62f), 0.0f, 0.013f, false});
+                s.skeletons.push_back(skeleton_22(rep_pose(c, k, frame), pale(pred_palette, 0.62f), 0.0f, 0.013f, false));
             }
-        s.skeletons.push_back({h, pred_palette, 0.035f, 0.022f, true});
+        s.skeletons.push_back(skeleton_22(h, pred_palette));
         if (opt.zones != zone_stat::none) {
             const std::vector<int> zj = opt.zone_joints.empty() ? std::vector<int>(skeleton::default_zone_joints.begin(), skeleton::default_zone_joints.end()) : opt.zone_joints;
             for (int j : zj) {
@@ -390,9 +408,9 @@ scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
         const float fade = 0.55f * (1.0f - float(i + 1) / float(n)); // earlier keyframes paler
         const bool observed = f < c.r.prefix_frames;
         if (f < c.r.gt_frames && opt.show_gt)
-            s.skeletons.push_back({pose(c.r.gt_xyz, size_t(f)), pale(observed ? observed_palette : gt_palette, fade), 0.035f, 0.022f, true});
+            s.skeletons.push_back(skeleton_22(pose(c.r.gt_xyz, size_t(f)), pale(observed ? observed_palette : gt_palette, fade)));
         if (!observed || f >= c.r.gt_frames)
-            s.skeletons.push_back({highlighted_joints(c, opt, f), pale(pred_palette, fade), 0.035f, 0.022f, true});
+            s.skeletons.push_back(skeleton_22(highlighted_joints(c, opt, f), pale(pred_palette, fade)));
     }
     for (const skeleton_draw & k : s.skeletons)
         for (const vec3 & p : k.joints) drawn.push_back(p);

@@ -4,6 +4,7 @@
 //   clip c = prepare_clip(mdmp::read_results("r.npz"), "r.npz", opts);   // validates, frames the camera
 //   scene s = frame_scene(c, opts, 60);
 #pragma once
+#include "engine/motion/skeleton.h"
 #include "engine/prediction/results.h"
 #include "render/scene.h"
 
@@ -11,6 +12,16 @@
 #include <vector>
 
 namespace mdmp::render {
+
+// One frame of the 22-joint skeleton (engine/motion/skeleton.h), world space.
+using pose_22 = std::array<vec3, skeleton::n_joints>;
+// Colours of the kinematic chains, in skeleton::chains order (right leg, left leg, spine, right arm, left arm).
+using chain_palette = std::array<rgba, skeleton::chains.size()>;
+
+// A drawable 22-joint skeleton: skeleton::parents, each joint (and the bone from its parent) in the colour of
+// the chain it ends (the pelvis in the spine's), contact shadows under the pelvis, ankles and feet.
+skeleton_draw skeleton_22(const pose_22 & joints, const chain_palette & colors, float joint_radius_m = 0.035f,
+                          float bone_radius_m = 0.022f, bool detailed = true);
 
 enum class camera_mode { front, side, top, three_quarter, follow, orbit };
 enum class zone_stat { mode_divergence, denoising, predicted_variance, none };
@@ -62,7 +73,7 @@ inline constexpr const char * phase_tag_text = "observed | predicted";
 text_overlay phase_tag(bool observed, float size_px);
 
 // The highlighted skeleton (mean or chosen repetition) at a frame.
-std::array<vec3, 22> highlighted_joints(const clip & c, const scene_options & opt, int frame);
+pose_22 highlighted_joints(const clip & c, const scene_options & opt, int frame);
 // Zone radius of joint j at a frame, metres (0 when zones are off).
 float zone_radius(const clip & c, const scene_options & opt, int frame, int joint);
 // MPJPE of the highlighted skeleton against GT at a frame, millimetres; < 0 when GT does not cover it.

@@ -97,6 +97,8 @@ egl_context::~egl_context() = default;
 
 void * egl_context::proc_address(const char * name) { return reinterpret_cast<void *>(eglGetProcAddress(name)); }
 
+gl_api load_gl_api() { return load_gl_api(&egl_context::proc_address); }
+
 void egl_context::make_current() const {
     if (!state_) fail("EGL: make_current on an empty context");
     if (!eglMakeCurrent(state_->display, state_->surface, state_->surface, state_->context))

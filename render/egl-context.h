@@ -9,6 +9,8 @@
 // eglGetDisplay(EGL_DEFAULT_DISPLAY) only as a last resort and only when explicitly allowed.
 // APIs: desktop GL core 4.5, 4.3, 3.3, then GLES 3.2, 3.0. The only file that includes <EGL/egl.h>.
 #pragma once
+#include "render/gl.h"
+
 #include <memory>
 #include <string>
 
@@ -30,6 +32,11 @@ struct egl_context_info {
     int max_samples = 1;       // GL_MAX_SAMPLES
 };
 
+// The part of the context info the GL backend needs (render/gl.h).
+inline gl_caps caps_of(const egl_context_info & i) {
+    return {i.gles, i.major, i.minor, i.software, i.max_samples, i.renderer, i.version};
+}
+
 class egl_context {
 public:
     // Creates the display and a context and makes it current on this thread; throws mdmp::error naming
@@ -44,6 +51,9 @@ public:
     ~egl_context(); // releases current, destroys the context, terminates the display
 
     const egl_context_info & info() const { return info_; }
+    gl_caps caps() const { return caps_of(info_); }
+    // The loader for load_gl_api and the renderer: proc_address.
+    static gl_loader loader() { return &proc_address; }
     std::string describe() const; // one line: "GL 4.5 core on llvmpipe (...) via surfaceless [software]"
     void make_current() const;
     explicit operator bool() const { return state_ != nullptr; }

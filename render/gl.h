@@ -1,11 +1,15 @@
-// The GL entry points the renderer uses, loaded once per context with eglGetProcAddress, so one code path
-// serves desktop GL core and GLES 3 contexts and nothing links libGL. Plus move-only RAII handles.
+// The GL entry points the renderer uses, loaded once per context through a caller's function loader
+// (eglGetProcAddress, a window toolkit's GetProcAddress), so one code path serves desktop GL core and GLES 3
+// contexts, headless or in a window, and nothing links libGL. Plus what the context can do (gl_caps) and
+// move-only RAII handles. No EGL here: render/egl-context.h supplies a loader for headless contexts.
 //
-//   gl_api gl = load_gl_api();      // after egl_context::create made a context current
-//   gl_buffer vbo(gl);              // glGenBuffers; glDeleteBuffers in the destructor
+//   gl_api gl = load_gl_api(&egl_context::proc_address);   // any loader, with the context current
+//   gl_caps caps = query_gl_caps(gl);                        // or egl_context::caps()
+//   gl_buffer vbo = make_buffer(gl);                         // glDeleteBuffers in the destructor
 #pragma once
 #include <GL/glcorearb.h>
 
+#include <string>
 #include <utility>
 
 namespace mdmp::render {
@@ -43,7 +47,9 @@ namespace mdmp::render {
     X(PFNGLGETSTRINGIPROC, GetStringi) X(PFNGLDRAWBUFFERSPROC, DrawBuffers) X(PFNGLCLEARBUFFERFVPROC, ClearBufferfv) \
     X(PFNGLSCISSORPROC, Scissor) X(PFNGLFRONTFACEPROC, FrontFace) X(PFNGLGENTEXTURESPROC, GenTextures) X(PFNGLDELETETEXTURESPROC, DeleteTextures)    \
     X(PFNGLBINDTEXTUREPROC, BindTexture) X(PFNGLTEXIMAGE2DPROC, TexImage2D) X(PFNGLTEXPARAMETERIPROC, TexParameteri) \
-    X(PFNGLACTIVETEXTUREPROC, ActiveTexture) X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)
+    X(PFNGLACTIVETEXTUREPROC, ActiveTexture) X(PFNGLFRAMEBUFFERTEXTURE2DPROC, FramebufferTexture2D)                \
+    X(PFNGLISENABLEDPROC, IsEnabled) X(PFNGLGETFLOATVPROC, GetFloatv) X(PFNGLGETBOOLEANVPROC, GetBooleanv)         \
+    X(PFNGLCOLORMASKPROC, ColorMask) X(PFNGLBLENDEQUATIONSEPARATEPROC, BlendEquationSeparate)
 
 // Entry points of later versions (GL 4.0, GLES 3.2): loaded when present, null otherwise. Mesa resolves any
 // name, so whether one may be called is decided by the context version (renderer.cpp), not by the pointer.
@@ -56,8 +62,25 @@ struct gl_api {
 #undef MDMP_GL_MEMBER
 };
 
-// Loads every entry point of the current context; throws mdmp::error naming the first missing one.
+// Resolves a GL entry point by name ("glDrawArrays"); nullptr when absent.
+using gl_loader = void * (*)(const char * name);
+
+// What the current context is and can do; the renderer needs nothing else from the platform.
+struct gl_caps {
+    bool gles = false;      // OpenGL ES (shaders get "#version 300 es")
+    int major = 0, minor = 0;
+    bool software = false;  // llvmpipe, softpipe, swrast
+    int max_samples = 1;    // GL_MAX_SAMPLES
+    std::string renderer, version; // GL_RENDERER, GL_VERSION
+};
+
+// Loads every entry point through `load`; throws mdmp::error naming the first missing one.
+gl_api load_gl_api(gl_loader load);
+// The same through eglGetProcAddress (defined in egl-context.cpp, so this file stays free of EGL).
 gl_api load_gl_api();
+// Reads the capabilities of the current context (GL_VERSION, GL_RENDERER, GL_MAX_SAMPLES): for contexts
+// the caller made (a window's), where no egl_context_info exists.
+gl_caps query_gl_caps(const gl_api & gl);
 // Throws mdmp::error "GL error 0x0502 (GL_INVALID_OPERATION) after WHAT" when glGetError reports one.
 void check_gl(const gl_api & gl, const char * what);
 

@@ -3,6 +3,7 @@
 #include "render/scene.h"
 
 #include <cmath>
+#include <numbers>
 
 namespace mdmp::render {
 
@@ -39,7 +40,7 @@ inline mat4 look_at(vec3 eye, vec3 target, vec3 up) {
 }
 
 inline mat4 perspective(float fov_y_deg, float aspect, float near_m, float far_m) {
-    const float t = 1.0f / std::tan(fov_y_deg * 3.14159265f / 360.0f);
+    const float t = 1.0f / std::tan(fov_y_deg * std::numbers::pi_v<float> / 360.0f);
     return {t / aspect, 0, 0, 0, 0, t, 0, 0, 0, 0, (far_m + near_m) / (near_m - far_m), -1,
             0, 0, 2 * far_m * near_m / (near_m - far_m), 0};
 }

@@ -1,11 +1,29 @@
-// The GL backend: draws a render::scene into an offscreen framebuffer (MSAA resolved by a blit) and reads
-// the pixels back. Needs a current context (render/egl-context.h); owns every GL object it makes.
+// The GL backend: draws a render::scene (plain data, render/scene.h) with OpenGL 3.3 core or GLES 3.0+.
+//
+// The contract, whole:
+// - The caller owns the context, the window and the target. The renderer needs a current context, its
+//   capabilities (gl_caps) and a function loader; it never creates, makes current or swaps anything, so the
+//   same renderer runs in a headless EGL context (render/egl-context.h) and in a window's context.
+// - Resources: programs and meshes (built-in and upload_mesh) do not depend on the image size; the
+//   multisample colour/depth, resolve, cached-layer and OIT targets do, and resize() rebuilds only those.
+//   Every GL object is the renderer's own and is deleted with it (the context must still be current then).
+// - draw(scene) renders into the renderer's own targets; read_rgba() reads the frame back, top row first.
+//   draw(scene, target) renders at the target's size (resizing the own targets if needed) and blits the
+//   final image into the caller's framebuffer and viewport: a window's back buffer, a texture a UI shows,
+//   one panel of a larger image. The target is single-sample on GLES and RGBA8-compatible; orientation is
+//   set by draw_target::top_row_first and handled at that blit.
+// - State: every call (constructor, resize, upload_mesh, both draws, read_rgba) saves the GL state it
+//   touches and restores it before returning, also when it throws (render/gl-state.h lists it: framebuffer,
+//   renderbuffer, program, VAO, buffer and texture bindings, viewport, scissor, enables, blend, depth, colour
+//   mask, clear colour, pack/unpack alignment, ...). Nor does the caller's state change what is drawn.
+// - Errors: mdmp::error with one line naming the field (scene.meshes[2]: ...) or the GL error and the step.
 // Translucent spheres use weighted blended order-independent transparency (McGuire & Bavoil 2013) where
 // the context renders to half-float targets, else back-to-front sorted blending; transparency() says which.
 //
 //   egl_context ctx = egl_context::create({});
-//   renderer r(ctx.info(), {.width = 1280, .height = 720, .msaa = 4});
-//   std::vector<uint8_t> rgba;  r.draw(s);  r.read_rgba(rgba);  // RGBA8, top row first
+//   renderer r(ctx.caps(), egl_context::loader(), {.width = 1280, .height = 720, .msaa = 4});
+//   std::vector<uint8_t> rgba;  r.draw(s);  r.read_rgba(rgba);          // RGBA8, top row first
+//   r.draw(s, {.framebuffer = 0, .width = win_w, .height = win_h});       // into a window's back buffer
 #pragma once
 #include "render/egl-context.h"
 #include "render/gl.h"
@@ -27,24 +45,43 @@ struct renderer_options {
     bool oit_one_pass = true;         // false: the two-pass OIT of contexts without glBlendFunci (GL 3.3, GLES 3.0)
 };
 
+// Where draw(scene, target) puts the frame: a viewport of the caller's framebuffer.
+struct draw_target {
+    GLuint framebuffer = 0;      // bound as GL_DRAW_FRAMEBUFFER for the final blit; 0: the default framebuffer
+    int x = 0, y = 0;            // lower-left corner of the viewport, GL window coordinates
+    int width = 0, height = 0;   // pixels (2..8192): the image is rendered at this size
+    bool top_row_first = false;  // false: GL convention, the image's top at y + height - 1 (windows, textures
+                                 // sampled with v up); true: its top row at y (glReadPixels gives image order)
+};
+
 // The weight of a translucent fragment at a distance from the eye in weighted blended OIT (McGuire & Bavoil
 // 2013, eq. 10 with z in metres), as shaders/mesh.frag computes it; exposed for tests.
 float oit_weight(float distance_m, float alpha);
 
 class renderer {
 public:
+    renderer(const gl_caps & caps, gl_loader load, const renderer_options & opt);
+    // The headless convenience: the capabilities of an egl_context and eglGetProcAddress.
     renderer(const egl_context_info & info, const renderer_options & opt);
     renderer(const renderer &) = delete;
     renderer & operator=(const renderer &) = delete;
 
+    // Rebuilds the size-dependent targets (programs and meshes stay); the next frame is as from a fresh renderer.
+    void resize(int width, int height);
+    // Uploads a triangle mesh for scene::meshes; throws naming the first bad index or size mismatch.
+    mesh_handle upload_mesh(const mesh_data & m);
+
     void draw(const scene & s); // opaque pass, translucent pass, MSAA resolve, OIT composite
-    // Reads the last drawn frame (draw() resolved MSAA and composited the OIT): width*height*4 bytes, top row
+    void draw(const scene & s, const draw_target & t); // the same, then blitted into the caller's viewport
+    // Reads the last frame drawn by draw(scene) (or draw(scene, target)): width*height*4 bytes, top row
     // first (the frame is drawn upside down for that).
     void read_rgba(std::vector<uint8_t> & out);
 
-    int width() const { return opt_.width; }
-    int height() const { return opt_.height; }
+    int width() const { return t_.width; }
+    int height() const { return t_.height; }
     int samples() const { return samples_; }
+    const gl_caps & caps() const { return caps_; }
+    const gl_api & gl() const { return gl_; }
     // How translucent spheres are drawn: "weighted blended OIT (...)" or "sorted blending (reason)".
     const std::string & transparency() const { return transparency_; }
 
@@ -54,40 +91,59 @@ private:
         gl_buffer vertices, indices, instances;
         GLsizei n_indices = 0;
         size_t instance_capacity = 0;
+        vec3 lo{}, hi{}; // bounding box, model space
     };
     struct instance { float origin[3], ax[3], ay[3], az[3], color[4]; };
 
-    void make_programs(bool gles);
-    void make_mesh(mesh & m, const std::vector<float> & vertices, const std::vector<uint32_t> & indices);
-    void draw_instances(mesh & m, const std::vector<instance> & inst);
+    // Everything that depends on the image size. Weighted blended OIT: accumulation (RGBA16F: sum of
+    // premultiplied colour * w, alpha * w) and revealage (R16F: product of 1 - alpha) share the frame's depth;
+    // with MSAA they are multisample renderbuffers resolved into the textures the composite pass reads, else
+    // the textures themselves.
+    struct targets {
+        int width = 0, height = 0;
+        gl_framebuffer fbo_ms, fbo_resolve, fbo_layer, fbo_oit, fbo_accum, fbo_reveal;
+        gl_renderbuffer color_ms, depth_ms, color_resolve, color_layer, depth_layer, accum_ms, reveal_ms;
+        gl_texture accum_tex, reveal_tex;
+    };
 
-    gl_api gl_;
-    renderer_options opt_;
-    int samples_ = 1;
-    bool cache_layer_ = true; // GLES cannot blit into a multisample framebuffer: draws the layer every frame
+    // renderer-resources.cpp: what the passes draw with.
+    void make_programs(bool gles);
+    void make_builtin_meshes();
+    void make_mesh(mesh & m, const std::vector<float> & vertices, const std::vector<uint32_t> & indices);
+    void make_targets(int width, int height);
+    bool make_oit_targets(std::string & why);
+    void set_transparency(const std::string & why_not_oit);
+
+    // renderer.cpp: the passes.
+    void check_scene(const scene & s) const;
+    void render_frame(const scene & s); // into the own targets; ends in finish_frame
+    void finish_frame(const scene & s);
+    GLuint final_fbo() const { return samples_ > 1 ? t_.fbo_resolve.id() : t_.fbo_ms.id(); }
+    void draw_instances(mesh & m, const std::vector<instance> & inst);
     void draw_layer(const scene & s, const float * view_proj, GLuint fbo); // background + floor
-    bool make_oit_targets(bool gles, std::string & why);
+    void draw_contact_shadows(const scene & s, const mat4 & view_proj);
+    void draw_opaque(const scene & s);
     // Sorted blending into the frame, or OIT accumulation; returns the accumulated rectangle (w = 0: none).
     std::array<int, 4> draw_translucent(const scene & s, const mat4 & view_proj);
     void resolve_and_composite(const std::array<int, 4> & oit_rect);
+    std::array<int, 4> translucent_rect(const scene & s, const mat4 & view_proj); // spheres and translucent meshes
+    static instance mesh_instance(const mesh_draw & d);
 
-    // Weighted blended OIT: accumulation (RGBA16F: sum of premultiplied colour * w, alpha * w) and revealage
-    // (R16F: product of 1 - alpha) share the frame's depth; with MSAA they are multisample renderbuffers
-    // resolved into the textures the composite pass reads, else the textures themselves.
+    gl_api gl_;
+    gl_caps caps_;
+    renderer_options opt_;
+    int samples_ = 1;
+    bool cache_layer_ = true; // GLES cannot blit into a multisample framebuffer: draws the layer every frame
     bool oit_ = false, oit_one_pass_ = false;
     std::string transparency_;
-    gl_framebuffer fbo_oit_, fbo_accum_, fbo_reveal_;
-    gl_renderbuffer accum_ms_, reveal_ms_;
-    gl_texture accum_tex_, reveal_tex_;
-    gl_program composite_prog_;
-    GLint composite_accum_ = -1, composite_reveal_ = -1;
+    targets t_;
 
-    gl_framebuffer fbo_ms_, fbo_resolve_, fbo_layer_;
-    gl_renderbuffer color_ms_, depth_ms_, color_resolve_, color_layer_, depth_layer_;
-    gl_program mesh_prog_, floor_prog_, background_prog_, shadow_prog_;
+    gl_program mesh_prog_, floor_prog_, background_prog_, shadow_prog_, composite_prog_;
+    GLint composite_accum_ = -1, composite_reveal_ = -1;
     std::vector<float> layer_key_; // camera, floor and background the cached layer was drawn for
     gl_vertex_array empty_vao_;
     mesh sphere_zone_, sphere_fine_, sphere_coarse_, cylinder_fine_, cylinder_coarse_, floor_quad_;
+    std::vector<mesh> meshes_; // uploaded; mesh_handle::id - 1
     struct {
         GLint view_proj, eye, light_dir, translucent, oit;
     } mesh_u_{};
@@ -99,6 +155,9 @@ private:
     } shadow_u_{};
     GLint bg_top_ = -1, bg_bottom_ = -1;
     std::vector<instance> scratch_[4];
+    std::vector<std::vector<instance>> mesh_scratch_; // opaque instances per uploaded mesh
+    std::vector<size_t> translucent_meshes_;           // scene::meshes indices with alpha < 1
+    std::vector<vec3> rect_points_;
 };
 
 } // namespace mdmp::render

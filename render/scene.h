@@ -3,11 +3,13 @@
 // render/build-scene.h makes one from a results file.
 //
 //   scene s;
-//   s.skeletons.push_back({joints_22x3, palette_gt(), 1.0f});
+//   s.skeletons.push_back({.joints = xyz, .parents = {-1, 0, 1}, .colors = {c, c, c}});
 //   s.spheres.push_back({{0, 1, 0}, 0.1f, {0.2f, 0.8f, 0.9f, 0.25f}});
+//   s.meshes.push_back({r.upload_mesh(cube), translation(0, 1, 0), {0.8f, 0.2f, 0.2f, 1}});
 //   s.camera = look_at({0, 1.5f, 4}, {0, 1, 0});
 #pragma once
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -16,14 +18,39 @@ namespace mdmp::render {
 using vec3 = std::array<float, 3>;
 using rgba = std::array<float, 4>; // linear 0..1, straight (not premultiplied) alpha
 
-// One drawn skeleton: 22 joints in world space (metres, Y up) and a colour per kinematic chain
-// (skeleton::chains order: right leg, left leg, spine, right arm, left arm).
+// One drawn skeleton of any joint count: joints in world space (metres, Y up), each joint's parent (-1 for a
+// root, else an index below the joint's own) and a colour per joint, shared by its sphere and the bone from
+// its parent. Joint j is drawn as sphere j then bone parents[j] -> j, in index order.
+// render/build-scene.h fills one from the 22-joint skeleton (skeleton_22).
 struct skeleton_draw {
-    std::array<vec3, 22> joints{};
-    std::array<rgba, 5> chain_colors{};
+    std::vector<vec3> joints;
+    std::vector<int> parents;       // same size as joints
+    std::vector<rgba> colors;       // same size as joints
     float joint_radius_m = 0.035f;  // 0: bones only (faint repetitions)
     float bone_radius_m = 0.022f;
-    bool detailed = true;  // false: coarse meshes (faint repetitions, ghosts)
+    bool detailed = true;           // false: coarse meshes (faint repetitions, ghosts)
+    std::vector<int> contact_joints; // joints casting a soft contact shadow on the floor (detailed only)
+};
+
+// A triangle mesh for renderer::upload_mesh: per-vertex positions and normals, three indices per triangle
+// (counter-clockwise seen from outside where it is drawn translucent).
+struct mesh_data {
+    std::vector<vec3> positions, normals;
+    std::vector<uint32_t> indices;
+};
+
+// A mesh uploaded to one renderer (renderer::upload_mesh); 0: none.
+struct mesh_handle {
+    uint32_t id = 0;
+};
+
+// One instance of an uploaded mesh: model matrix (column-major; rotation, per-axis scale and translation:
+// the lit shader's normal transform assumes orthogonal axes) and a colour. Alpha 1: opaque (both sides lit);
+// alpha < 1: drawn with the translucent spheres (front faces only).
+struct mesh_draw {
+    mesh_handle mesh;
+    std::array<float, 16> model{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
+    rgba color{0.8f, 0.8f, 0.8f, 1};
 };
 
 // A translucent (or opaque when alpha = 1) sphere, e.g. a presence zone.
@@ -80,9 +107,10 @@ struct scene {
     rgba background_top{0.95f, 0.95f, 0.96f, 1}, background_bottom{0.95f, 0.95f, 0.96f, 1}; // equal: flat, no gradient pass
     floor_desc floor;
     camera_desc camera;
-    std::vector<skeleton_draw> skeletons; // drawn opaque (alpha in chain colours < 1: blended, unsorted)
+    std::vector<skeleton_draw> skeletons; // drawn opaque
     std::vector<sphere_draw> spheres;     // translucent: weighted blended OIT (any order), else sorted by the backend
     std::vector<segment_draw> segments;
+    std::vector<mesh_draw> meshes;        // uploaded meshes (renderer::upload_mesh)
     std::vector<text_overlay> texts;
 };
 

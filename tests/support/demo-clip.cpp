@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <exception>
+#include <numbers>
 
 namespace mdmp::render {
 
@@ -20,17 +21,18 @@ std::vector<float> procedural_walk(int frames, float fps) {
                                  0.2f, 0.08f, 0.08f, 0.12f, 0.11f, 0.11f, 0.27f, 0.27f, 0.25f, 0.25f};
     std::vector<float> out(size_t(frames) * J * 3);
     for (int f = 0; f < frames; ++f) {
-        const float t = float(f) / fps, ph = t * 2 * 3.14159265f * 0.9f;
+        const float t = float(f) / fps, ph = t * 2 * std::numbers::pi_v<float> * 0.9f;
         float p[J][3];
         for (int j = 0; j < J; ++j) {
             const int par = skeleton::parents[size_t(j)];
             float d[3] = {skeleton::raw_offsets[size_t(j)][0], skeleton::raw_offsets[size_t(j)][1], skeleton::raw_offsets[size_t(j)][2]};
             // swing legs and arms about x
             float swing = 0;
-            if (j == 4 || j == 7) swing = 0.45f * std::sin(ph);
-            if (j == 5 || j == 8) swing = -0.45f * std::sin(ph);
-            if (j == 18 || j == 20) swing = -0.35f * std::sin(ph);
-            if (j == 19 || j == 21) swing = 0.35f * std::sin(ph);
+            using namespace skeleton;
+            if (j == l_knee || j == l_ankle) swing = 0.45f * std::sin(ph);
+            if (j == r_knee || j == r_ankle) swing = -0.45f * std::sin(ph);
+            if (j == l_elbow || j == l_wrist) swing = -0.35f * std::sin(ph);
+            if (j == r_elbow || j == r_wrist) swing = 0.35f * std::sin(ph);
             if (swing != 0) {
                 const float y = d[1] * std::cos(swing) - d[2] * std::sin(swing), z = d[1] * std::sin(swing) + d[2] * std::cos(swing);
                 d[1] = y, d[2] = z;
