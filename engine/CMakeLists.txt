@@ -3,7 +3,7 @@ add_library(mdmp_engine STATIC
   formats/npy.cpp formats/npz.cpp formats/safetensors.cpp
   network/forward.cpp network/gemm.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
-  motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp
+  motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
   prediction/engine-thread.cpp prediction/metrics.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
@@ -13,7 +13,7 @@ target_link_libraries(mdmp_engine
   PUBLIC Threads::Threads
   PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # GCC 12 reports false maybe-uninitialized warnings inside its own AVX-512 intrinsics when Eigen inlines them.
-set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 # Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.
 file(GLOB MDMP_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/maps/*.json)

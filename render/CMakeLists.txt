@@ -30,6 +30,7 @@ add_library(mdmp_render STATIC
   renderer.cpp
   renderer-resources.cpp
   text.cpp
+  text-layer.cpp
   frame-writer.cpp
   png-encoder.cpp
   build-scene.cpp

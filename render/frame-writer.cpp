@@ -23,7 +23,7 @@ namespace mdmp::render {
 namespace fs = std::filesystem;
 
 struct frame_writer::worker_state {
-    text_renderer text{default_font_path()};
+    std::unique_ptr<text_renderer> text; // loaded with the first frame that has overlays
     png_encoder png;
     cv::Mat bgr;          // reused from frame to frame
     std::string file;     // the encoded PNG
@@ -82,6 +82,8 @@ frame_writer::~frame_writer() {
     }
 }
 
+void frame_writer::submit(std::vector<uint8_t> && rgba) { submit(std::move(rgba), {}); }
+
 void frame_writer::submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts) {
     std::unique_lock<std::mutex> lk(mu_);
     cv_.wait(lk, [&] { return queue_.size() < 2 * workers_.size() + 1 || error_; });
@@ -118,7 +120,10 @@ void frame_writer::write(job & j, worker_state & w) {
     if (j.rgba.size() != size_t(width_) * size_t(height_) * 4) fail("frame_writer: frame has the wrong size");
     const cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()); // top row first: no flip
     cv::cvtColor(rgba, w.bgr, cv::COLOR_RGBA2BGR);
-    w.text.draw(w.bgr, j.texts);
+    if (!j.texts.empty()) {
+        if (!w.text) w.text = std::make_unique<text_renderer>(default_font_path());
+        w.text->draw(w.bgr, j.texts);
+    }
     const int index = j.index;
     if (out_.what == frame_output::kind::video) {
         if ((width_ & 1) || (height_ & 1)) {

@@ -1,10 +1,10 @@
 // The back end of the frame pipeline: read-back RGBA frames go through a bounded queue to one worker
-// thread that converts them to BGR, composites the text overlays (FreeType), and writes a PNG sequence, a single
+// thread that converts them to BGR, composites any CPU text overlays (FreeType), and writes a PNG sequence, a single
 // PNG, or an MP4 (OpenCV FFmpeg, H.264 'avc1', falling back to 'mp4v'). Every output is written under a
 // temporary name and renamed when complete; an abandoned writer removes its temporary file.
 //
 //   frame_writer w({frame_output::kind::video, "out.mp4", 20}, 1280, 720);
-//   for (...) w.submit(std::move(rgba), scene.texts);
+//   for (...) w.submit(std::move(rgba));   // the frame has its text (render/text-layer.h drew it in GL)
 //   w.finish();                     // joins; rethrows the worker's error; renames the video into place
 #pragma once
 #include "render/scene.h"
@@ -45,6 +45,9 @@ public:
 
     // Queues one frame (width*height*4 bytes RGBA, top row first, as renderer::read_rgba gives it); blocks while 2 frames per worker are pending.
     // Throws the worker's error if it has failed.
+    void submit(std::vector<uint8_t> && rgba);
+    // The same, with overlays composited on the CPU (render/text.h) before encoding; the font is loaded
+    // with the first frame that has any.
     void submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts);
     void finish();
     int frames_written() const { return written_.load(); }

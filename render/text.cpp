@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstddef>
 
 namespace mdmp::render {
 
@@ -51,7 +52,7 @@ std::string default_font_path() {
     return MDMP_DEFAULT_FONT;
 }
 
-struct text_renderer::ft {
+struct glyph_cache::ft {
     FT_Library lib = nullptr;
     FT_Face face = nullptr;
     int size = 0;
@@ -61,15 +62,15 @@ struct text_renderer::ft {
     }
 };
 
-text_renderer::text_renderer(const std::string & font_path) : ft_(std::make_unique<ft>()) {
+glyph_cache::glyph_cache(const std::string & font_path) : ft_(std::make_unique<ft>()) {
     if (FT_Init_FreeType(&ft_->lib) != 0) fail("FreeType could not be initialised");
     if (FT_New_Face(ft_->lib, font_path.c_str(), 0, &ft_->face) != 0)
         fail("%s: cannot load the font (install fonts-dejavu-core or set MDMP_FONT)", font_path.c_str());
 }
 
-text_renderer::~text_renderer() = default;
+glyph_cache::~glyph_cache() = default;
 
-const text_renderer::glyph & text_renderer::get(uint32_t cp, int size_px, bool bold) {
+const glyph_bitmap & glyph_cache::get(uint32_t cp, int size_px, bool bold) {
     const auto key = std::make_tuple(cp, size_px, bold);
     auto it = cache_.find(key);
     if (it != cache_.end()) return it->second;
@@ -77,7 +78,7 @@ const text_renderer::glyph & text_renderer::get(uint32_t cp, int size_px, bool b
         FT_Set_Pixel_Sizes(ft_->face, 0, FT_UInt(size_px));
         ft_->size = size_px;
     }
-    glyph g;
+    glyph_bitmap g;
     if (FT_Load_Char(ft_->face, cp, bold ? FT_LOAD_NO_BITMAP : FT_LOAD_RENDER) == 0) {
         const FT_GlyphSlot s = ft_->face->glyph;
         if (bold) { // synthetic bold: the outline grown by about 1/24 em, then rasterised
@@ -96,7 +97,7 @@ const text_renderer::glyph & text_renderer::get(uint32_t cp, int size_px, bool b
     return cache_.emplace(key, std::move(g)).first->second;
 }
 
-int text_renderer::measure(const std::string & utf8, int size_px, const std::vector<text_span> & spans) {
+int glyph_cache::measure(const std::string & utf8, int size_px, const std::vector<text_span> & spans) {
     int w = 0;
     for (const code_point & c : decode_utf8(utf8)) {
         const text_span * sp = span_at(spans, c.at);
@@ -105,58 +106,72 @@ int text_renderer::measure(const std::string & utf8, int size_px, const std::vec
     return w;
 }
 
+namespace {
+
+// One overlay: its box, its span boxes (before any glyph, so no glyph is covered by a neighbour's box),
+// then its glyphs.
+void layout_one(const text_overlay & t, int width, int height, glyph_cache & glyphs, std::vector<text_quad> & out) {
+    const int size = t.size_px > 0 ? int(std::lround(t.size_px)) : std::max(9, height / 30);
+    const int margin = std::max(4, size / 2), line_h = int(std::lround(std::max(float(size), float(height) / 28.0f) * 1.5f));
+    const int w = glyphs.measure(t.text, size, t.spans);
+    int x = margin;
+    const bool top = t.anchor == text_anchor::top_left || t.anchor == text_anchor::top_right || t.anchor == text_anchor::top_center;
+    if (t.anchor == text_anchor::top_right || t.anchor == text_anchor::bottom_right) x = width - margin - w;
+    if (t.anchor == text_anchor::top_center) x = (width - w) / 2;
+    const int baseline = top ? margin + size + t.line * line_h : height - margin - int(0.3f * size) - t.line * line_h;
+    const int pad = std::max(2, size / 4), box_top = baseline - size - pad, box_bottom = baseline + int(0.3f * size) + pad;
+    auto box = [&](int x0, int x1, const rgba & c) {
+        if (x1 > x0 && box_bottom > box_top) out.push_back({x0, box_top, x1 - x0, box_bottom - box_top, c, nullptr});
+    };
+    if (t.box[3] > 0) box(x - pad, x + w + pad, t.box);
+    const std::vector<code_point> cps = decode_utf8(t.text);
+    if (!t.spans.empty()) {
+        int pen = x, start = x;
+        const text_span * cur = nullptr;
+        for (size_t i = 0; i <= cps.size(); ++i) {
+            const text_span * sp = i < cps.size() ? span_at(t.spans, cps[i].at) : nullptr;
+            if (sp != cur) {
+                if (cur && cur->box[3] > 0) box(start - pad, pen + pad, cur->box);
+                cur = sp;
+                start = pen;
+            }
+            if (i < cps.size()) pen += glyphs.get(cps[i].cp, size, sp && sp->bold).advance;
+        }
+    }
+    int pen = x;
+    for (const code_point & c : cps) {
+        const text_span * sp = span_at(t.spans, c.at);
+        const glyph_bitmap & g = glyphs.get(c.cp, size, sp && sp->bold);
+        if (g.w > 0 && g.h > 0) out.push_back({pen + g.left, baseline - g.top, g.w, g.h, sp ? sp->color : t.color, &g});
+        pen += g.advance;
+    }
+}
+
+} // namespace
+
+std::vector<text_quad> layout_text(const std::vector<text_overlay> & texts, int width, int height, glyph_cache & glyphs) {
+    std::vector<text_quad> out;
+    for (const text_overlay & t : texts)
+        if (!t.text.empty()) layout_one(t, width, height, glyphs, out);
+    return out;
+}
+
+text_renderer::text_renderer(const std::string & font_path) : glyphs_(font_path) {}
+
 void text_renderer::draw(cv::Mat & img, const std::vector<text_overlay> & texts) {
     CV_Assert(img.type() == CV_8UC3);
-    for (const text_overlay & t : texts) {
-        if (t.text.empty()) continue;
-        const int size = t.size_px > 0 ? int(std::lround(t.size_px)) : std::max(9, img.rows / 30);
-        const int margin = std::max(4, size / 2), line_h = int(std::lround(std::max(float(size), img.rows / 28.0f) * 1.5f));
-        const int w = measure(t.text, size, t.spans);
-        int x = margin, baseline = 0;
-        const bool top = t.anchor == text_anchor::top_left || t.anchor == text_anchor::top_right || t.anchor == text_anchor::top_center;
-        if (t.anchor == text_anchor::top_right || t.anchor == text_anchor::bottom_right) x = img.cols - margin - w;
-        if (t.anchor == text_anchor::top_center) x = (img.cols - w) / 2;
-        baseline = top ? margin + size + t.line * line_h : img.rows - margin - int(0.3f * size) - t.line * line_h;
-        auto blend = [&](int px, int py, const rgba & c, float a) {
-            if (px < 0 || py < 0 || px >= img.cols || py >= img.rows || a <= 0) return;
-            uint8_t * p = img.ptr<uint8_t>(py) + 3 * px;
-            for (int k = 0; k < 3; ++k) {
-                const float src = c[size_t(2 - k)] * 255.0f; // BGR
-                p[k] = uint8_t(std::lround(p[k] + (src - p[k]) * a));
+    for (const text_quad & q : layout_text(texts, img.cols, img.rows, glyphs_)) {
+        const int x0 = std::max(q.x, 0), x1 = std::min(q.x + q.w, img.cols);
+        const int y0 = std::max(q.y, 0), y1 = std::min(q.y + q.h, img.rows);
+        const float src[3] = {q.color[2] * 255.0f, q.color[1] * 255.0f, q.color[0] * 255.0f}; // BGR
+        for (int py = y0; py < y1; ++py) {
+            uint8_t * p = img.ptr<uint8_t>(py) + 3 * x0;
+            const uint8_t * cov = q.glyph ? q.glyph->alpha.data() + size_t(py - q.y) * size_t(q.w) + size_t(x0 - q.x) : nullptr;
+            for (int px = x0; px < x1; ++px, p += 3) {
+                const float a = cov ? q.color[3] * float(*cov++) / 255.0f : q.color[3];
+                if (a <= 0) continue;
+                for (int k = 0; k < 3; ++k) p[k] = uint8_t(std::lround(p[k] + (src[k] - p[k]) * a));
             }
-        };
-        const int pad = std::max(2, size / 4), box_top = baseline - size - pad, box_bottom = baseline + int(0.3f * size) + pad;
-        auto fill = [&](int x0, int x1, const rgba & c) {
-            for (int py = box_top; py < box_bottom; ++py)
-                for (int px = x0; px < x1; ++px) blend(px, py, c, c[3]);
-        };
-        if (t.box[3] > 0) fill(x - pad, x + w + pad, t.box);
-        const std::vector<code_point> cps = decode_utf8(t.text);
-        if (!t.spans.empty()) { // span boxes first, so no glyph is covered by a neighbour's box
-            int pen = x;
-            const text_span * cur = nullptr;
-            int start = x;
-            for (size_t i = 0; i <= cps.size(); ++i) {
-                const text_span * sp = i < cps.size() ? span_at(t.spans, cps[i].at) : nullptr;
-                if (sp != cur) {
-                    if (cur && cur->box[3] > 0) fill(start - pad, pen + pad, cur->box);
-                    cur = sp;
-                    start = pen;
-                }
-                if (i < cps.size()) pen += get(cps[i].cp, size, sp && sp->bold).advance;
-            }
-        }
-        int pen = x;
-        for (const code_point & c : cps) {
-            const text_span * sp = span_at(t.spans, c.at);
-            const rgba & color = sp ? sp->color : t.color;
-            const glyph & g = get(c.cp, size, sp && sp->bold);
-            for (int gy = 0; gy < g.h; ++gy)
-                for (int gx = 0; gx < g.w; ++gx) {
-                    const uint8_t a = g.alpha[size_t(gy) * size_t(g.w) + size_t(gx)];
-                    if (a) blend(pen + g.left + gx, baseline - g.top + gy, color, color[3] * float(a) / 255.0f);
-                }
-            pen += g.advance;
         }
     }
 }

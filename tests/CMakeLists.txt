@@ -18,6 +18,7 @@ add_executable(mdmp_tests
   test-cli.cpp
   test-humanml-features.cpp
   test-bvh.cpp
+  test-joint-rotations.cpp
   test-dataset.cpp
   test-text-encoder.cpp
   test-shipped-model.cpp

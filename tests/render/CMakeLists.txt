@@ -10,3 +10,10 @@ add_dependencies(mdmp_render_tests mdmp)
 gtest_discover_tests(mdmp_render_tests
   PROPERTIES ENVIRONMENT "LP_NUM_THREADS=1" LABELS "render"
   DISCOVERY_TIMEOUT 60)
+
+# Text overlays drawn in GL against the CPU compositor (render/text-layer.h, render/text.h).
+add_executable(mdmp_text_tests test-text.cpp)
+target_link_libraries(mdmp_text_tests PRIVATE mdmp_render GTest::gtest GTest::gtest_main)
+gtest_discover_tests(mdmp_text_tests
+  PROPERTIES ENVIRONMENT "LP_NUM_THREADS=1" LABELS "render"
+  DISCOVERY_TIMEOUT 60)

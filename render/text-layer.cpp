@@ -1,0 +1,168 @@
+#include "render/text-layer.h"
+
+#include "engine/core/error.h"
+#include "render/shaders.h"
+
+#include <algorithm>
+
+namespace mdmp::render {
+
+namespace {
+
+constexpr int atlas_width_px = 1024, atlas_first_height_px = 256;
+constexpr int floats_per_vertex = 8, vertices_per_quad = 6;
+
+gl_shader compile(const gl_api & gl, const std::string & prefix, const char * name, GLenum type) {
+    const char * body = shader_source(name);
+    if (!body) fail("shader %s is not embedded", name);
+    const std::string src = prefix + "#line 1\n" + body;
+    gl_shader sh(&gl, gl.CreateShader(type));
+    const char * p = src.c_str();
+    gl.ShaderSource(sh.id(), 1, &p, nullptr);
+    gl.CompileShader(sh.id());
+    GLint ok = 0;
+    gl.GetShaderiv(sh.id(), GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        gl.GetShaderInfoLog(sh.id(), sizeof log, nullptr, log);
+        for (char & c : log) if (c == '\n') c = ' ';
+        fail("shaders/%s: compile failed: %s", name, log);
+    }
+    return sh;
+}
+
+GLint uniform(const gl_api & gl, const gl_program & p, const char * name) {
+    const GLint l = gl.GetUniformLocation(p.id(), name);
+    if (l < 0) fail("shaders/text.vert + text.frag: uniform %s is missing", name);
+    return l;
+}
+
+} // namespace
+
+text_layer::text_layer(const gl_api & gl, bool gles, const std::string & font_path) : gl_(gl), glyphs_(font_path) {
+    const std::string prefix = gles ? "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;\n" : "#version 330 core\n";
+    gl_shader vs = compile(gl_, prefix, "text.vert", GL_VERTEX_SHADER), fs = compile(gl_, prefix, "text.frag", GL_FRAGMENT_SHADER);
+    program_ = gl_program(&gl_, gl_.CreateProgram());
+    gl_.AttachShader(program_.id(), vs.id());
+    gl_.AttachShader(program_.id(), fs.id());
+    gl_.BindAttribLocation(program_.id(), 0, "a_pos");
+    gl_.BindAttribLocation(program_.id(), 1, "a_uv");
+    gl_.BindAttribLocation(program_.id(), 2, "a_color");
+    gl_.LinkProgram(program_.id());
+    GLint ok = 0;
+    gl_.GetProgramiv(program_.id(), GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[2048] = {};
+        gl_.GetProgramInfoLog(program_.id(), sizeof log, nullptr, log);
+        for (char & c : log) if (c == '\n') c = ' ';
+        fail("shaders/text.vert + text.frag: link failed: %s", log);
+    }
+    u_view_ = uniform(gl_, program_, "u_view");
+    u_atlas_ = uniform(gl_, program_, "u_atlas");
+
+    vao_ = make_vertex_array(gl_);
+    vbo_ = make_buffer(gl_);
+    gl_.BindVertexArray(vao_.id());
+    gl_.BindBuffer(GL_ARRAY_BUFFER, vbo_.id());
+    const GLsizei stride = GLsizei(floats_per_vertex * sizeof(float));
+    for (GLuint a = 0; a < 3; ++a) gl_.EnableVertexAttribArray(a);
+    gl_.VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, stride, nullptr);
+    gl_.VertexAttribPointer(1, 2, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void *>(2 * sizeof(float)));
+    gl_.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride, reinterpret_cast<const void *>(4 * sizeof(float)));
+    gl_.BindVertexArray(0);
+
+    gl_.GetIntegerv(GL_MAX_TEXTURE_SIZE, &max_size_);
+    atlas_w_ = std::min(atlas_width_px, max_size_);
+    grow(atlas_first_height_px);
+    for (int y = 0; y < 2; ++y)
+        for (int x = 0; x < 2; ++x) pixels_[size_t(y) * size_t(atlas_w_) + size_t(x)] = 255;
+    shelf_x_ = 3;
+    atlas_ = make_texture(gl_);
+    gl_.BindTexture(GL_TEXTURE_2D, atlas_.id());
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    check_gl(gl_, "creating the text layer");
+}
+
+void text_layer::grow(int min_height) {
+    int h = std::max(atlas_h_, 1);
+    while (h < min_height) h *= 2;
+    if (h > max_size_) fail("text layer: the glyph atlas would need %dx%d texels (GL_MAX_TEXTURE_SIZE %d)", atlas_w_, h, max_size_);
+    pixels_.resize(size_t(atlas_w_) * size_t(h), 0); // rows are appended: placed glyphs keep their texels
+    atlas_h_ = h;
+    dirty_ = true;
+}
+
+text_layer::slot text_layer::place(const glyph_bitmap & g) {
+    if (auto it = slots_.find(&g); it != slots_.end()) return it->second;
+    if (g.w + 1 > atlas_w_) fail("text layer: a %dx%d glyph is wider than the %d-texel atlas", g.w, g.h, atlas_w_);
+    if (shelf_x_ + g.w > atlas_w_) { // next shelf
+        shelf_y_ += shelf_h_ + 1;
+        shelf_x_ = 0;
+        shelf_h_ = 0;
+    }
+    if (shelf_y_ == 0) shelf_h_ = std::max(shelf_h_, 2); // the first shelf holds the opaque block
+    if (shelf_y_ + g.h > atlas_h_) grow(shelf_y_ + g.h);
+    const slot s{shelf_x_, shelf_y_};
+    for (int y = 0; y < g.h; ++y)
+        std::copy_n(g.alpha.begin() + std::ptrdiff_t(y) * g.w, g.w, pixels_.begin() + std::ptrdiff_t(s.y + y) * atlas_w_ + s.x);
+    shelf_x_ += g.w + 1;
+    shelf_h_ = std::max(shelf_h_, g.h);
+    dirty_ = true;
+    return slots_.emplace(&g, s).first->second;
+}
+
+void text_layer::upload() {
+    gl_.BindTexture(GL_TEXTURE_2D, atlas_.id());
+    gl_.PixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_R8, atlas_w_, atlas_h_, 0, GL_RED, GL_UNSIGNED_BYTE, pixels_.data());
+    check_gl(gl_, "uploading the glyph atlas");
+    dirty_ = false;
+}
+
+void text_layer::draw(const std::vector<text_overlay> & texts, int width, int height, bool top_row_first) {
+    if (width < 1 || height < 1) fail("text layer: image size %dx%d is empty", width, height);
+    const std::vector<text_quad> quads = layout_text(texts, width, height, glyphs_);
+    if (quads.empty()) return;
+    std::vector<slot> at(quads.size());
+    for (size_t i = 0; i < quads.size(); ++i)
+        if (quads[i].glyph) at[i] = place(*quads[i].glyph);
+    // Texture coordinates after placing every glyph: the atlas may have grown.
+    const float su = 1.0f / float(atlas_w_), sv = 1.0f / float(atlas_h_);
+    vertices_.clear();
+    for (size_t i = 0; i < quads.size(); ++i) {
+        const text_quad & q = quads[i];
+        const float x0 = float(q.x), y0 = float(q.y), x1 = float(q.x + q.w), y1 = float(q.y + q.h);
+        float u0 = su, v0 = sv, u1 = su, v1 = sv; // boxes: the middle of the opaque block
+        if (q.glyph) {
+            u0 = float(at[i].x) * su, v0 = float(at[i].y) * sv;
+            u1 = float(at[i].x + q.w) * su, v1 = float(at[i].y + q.h) * sv;
+        }
+        const float corner[4][4] = {{x0, y0, u0, v0}, {x1, y0, u1, v0}, {x1, y1, u1, v1}, {x0, y1, u0, v1}};
+        for (int k : {0, 1, 2, 0, 2, 3}) {
+            vertices_.insert(vertices_.end(), corner[k], corner[k] + 4);
+            vertices_.insert(vertices_.end(), q.color.begin(), q.color.end());
+        }
+    }
+    if (dirty_) upload();
+
+    gl_.UseProgram(program_.id());
+    const float view[4] = {float(width), float(height), top_row_first ? 1.0f : 0.0f, 0.0f};
+    gl_.Uniform4fv(u_view_, 1, view);
+    gl_.Uniform1i(u_atlas_, 0);
+    gl_.ActiveTexture(GL_TEXTURE0);
+    gl_.BindTexture(GL_TEXTURE_2D, atlas_.id());
+    gl_.Disable(GL_DEPTH_TEST);
+    gl_.Disable(GL_CULL_FACE);
+    gl_.Enable(GL_BLEND);
+    gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ZERO, GL_ONE);
+    gl_.BindVertexArray(vao_.id());
+    gl_.BindBuffer(GL_ARRAY_BUFFER, vbo_.id());
+    gl_.BufferData(GL_ARRAY_BUFFER, GLsizeiptr(vertices_.size() * sizeof(float)), vertices_.data(), GL_STREAM_DRAW);
+    gl_.DrawArrays(GL_TRIANGLES, 0, GLsizei(quads.size() * vertices_per_quad));
+    check_gl(gl_, "drawing the text overlays");
+}
+
+} // namespace mdmp::render
