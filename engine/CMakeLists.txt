@@ -1,5 +1,5 @@
 add_library(mdmp_engine STATIC
-  core/atomic-file.cpp core/error.cpp core/sha256.cpp core/thread-pool.cpp
+  core/atomic-file.cpp core/error.cpp core/option-table.cpp core/sha256.cpp core/thread-pool.cpp
   formats/npy.cpp formats/npz.cpp formats/safetensors.cpp
   network/forward.cpp network/gemm.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp

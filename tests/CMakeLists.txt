@@ -16,6 +16,7 @@ add_executable(mdmp_tests
   test-engine-thread.cpp
   test-prediction.cpp
   test-cli.cpp
+  test-option-table.cpp
   test-humanml-features.cpp
   test-bvh.cpp
   test-joint-rotations.cpp
@@ -30,6 +31,7 @@ target_compile_definitions(mdmp_tests PRIVATE
   MDMP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize"
   MDMP_BINARY="$<TARGET_FILE:mdmp>"
+  MDMP_VERSION="${PROJECT_VERSION}"
   MDMP_CMU22_DIR="${PROJECT_SOURCE_DIR}/../shared/data/cmu22")
 add_dependencies(mdmp_tests mdmp)
 gtest_discover_tests(mdmp_tests

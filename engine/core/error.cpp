@@ -33,4 +33,12 @@ void fail(const char * fmt, ...) {
     throw error(s);
 }
 
+void fail_usage(const char * fmt, ...) {
+    va_list ap;
+    va_start(ap, fmt);
+    std::string s = vformat(fmt, ap);
+    va_end(ap);
+    throw usage_error(s);
+}
+
 } // namespace mdmp
