@@ -4,7 +4,7 @@ add_library(mdmp_engine STATIC
   network/forward.cpp network/gemm.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
-  prediction/engine-thread.cpp prediction/metrics.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
+  prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
 # Assets (the text-encoder vocabulary) are found in the source tree unless MDMP_ASSETS names a folder.

@@ -15,6 +15,7 @@ add_executable(mdmp_tests
   test-uncertainty.cpp
   test-engine-thread.cpp
   test-prediction.cpp
+  test-pipeline.cpp
   test-cli.cpp
   test-option-table.cpp
   test-humanml-features.cpp
@@ -24,6 +25,7 @@ add_executable(mdmp_tests
   test-text-encoder.cpp
   test-shipped-model.cpp
   support/dataset.cpp
+  support/demo-clip.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE

@@ -21,6 +21,7 @@ prediction_request request(const mdmp_model & m, int reps, int frames = 80) {
     r.motion_frames = frames;
     r.reps = reps;
     r.seed = 5;
+    r.observed_prefix = false; // the last x̂0 snapshot is compared with the result, prefix included
     return r;
 }
 

@@ -109,6 +109,7 @@ TEST(Prediction, PipelineMatchesReference) {
     req.text_embed.assign(te.begin(), te.end());
     req.guidance = 2.5f;
     req.noise_file = d.file("noise.npy");
+    req.observed_prefix = false; // the reference keeps the model's reconstruction of the prefix
     thread_pool pool(2);
     prediction_results r = run_prediction(m, pool, req);
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <numbers>
 
 namespace mdmp {
 
@@ -79,7 +80,7 @@ void noise_source::fill(int draw, int rep, float * out, int64_t n) const {
     xoshiro256ss g{{splitmix64(sm), splitmix64(sm), splitmix64(sm), splitmix64(sm)}};
     for (int64_t i = 0; i < n; i += 2) {
         const double u1 = 1.0 - g.uniform(), u2 = g.uniform();
-        const double r = std::sqrt(-2.0 * std::log(u1)), th = 2.0 * M_PI * u2;
+        const double r = std::sqrt(-2.0 * std::log(u1)), th = 2.0 * std::numbers::pi * u2;
         out[i] = float(r * std::cos(th));
         if (i + 1 < n) out[i + 1] = float(r * std::sin(th));
     }

@@ -3,12 +3,13 @@
 #include "engine/core/error.h"
 
 #include <cmath>
+#include <numbers>
 
 namespace mdmp {
 
 std::vector<double> cosine_betas(int T) {
     auto abar = [](double s) {
-        const double v = std::cos((s + 0.008) / 1.008 * M_PI / 2);
+        const double v = std::cos((s + 0.008) / 1.008 * std::numbers::pi / 2);
         return v * v;
     };
     std::vector<double> b(static_cast<size_t>(T));

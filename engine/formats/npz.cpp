@@ -95,6 +95,11 @@ void npz_writer::add_string(const std::string & name, const std::string & utf8) 
     members_.emplace_back(name + ".npy", encode_npy("<U" + std::to_string(n), {}, u.data(), u.size()));
 }
 
+namespace {
+constexpr uint32_t zip_version = 20; // 2.0: stored members, no zip64
+constexpr size_t eocd_size = 22;    // end-of-central-directory record without its comment
+} // namespace
+
 void npz_writer::write(const std::string & path) const {
     std::string out, central;
     for (const auto & [name, data] : members_) {
@@ -102,13 +107,13 @@ void npz_writer::write(const std::string & path) const {
         if (data.size() > 0xFFFFFFF0u) fail("%s: array '%s' is too large for a zip32 archive", path.c_str(), name.c_str());
         const uint32_t offset = uint32_t(out.size());
         put32(out, 0x04034b50);
-        put16(out, 20), put16(out, 0), put16(out, 0), put16(out, 0), put16(out, 0x21); // version, flags, stored, time, date (1980-01-01)
+        put16(out, zip_version), put16(out, 0), put16(out, 0), put16(out, 0), put16(out, 0x21); // version, flags, stored, time, date (1980-01-01)
         put32(out, crc), put32(out, size), put32(out, size);
         put16(out, uint32_t(name.size())), put16(out, 0);
         out += name;
         out += data;
         put32(central, 0x02014b50);
-        put16(central, 20), put16(central, 20), put16(central, 0), put16(central, 0), put16(central, 0), put16(central, 0x21);
+        put16(central, zip_version), put16(central, zip_version), put16(central, 0), put16(central, 0), put16(central, 0), put16(central, 0x21);
         put32(central, crc), put32(central, size), put32(central, size);
         put16(central, uint32_t(name.size())), put16(central, 0), put16(central, 0), put16(central, 0), put16(central, 0);
         put32(central, 0), put32(central, offset);
@@ -128,9 +133,9 @@ npz_file::npz_file(const std::string & path) : path_(path) {
     std::ifstream f(path, std::ios::binary);
     if (!f) fail("%s: cannot open", path.c_str());
     const std::string b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-    if (b.size() < 22) fail("%s: not an .npz file (too short)", path.c_str());
+    if (b.size() < eocd_size) fail("%s: not an .npz file (too short)", path.c_str());
     size_t eocd = std::string::npos;
-    for (size_t i = b.size() - 22 + 1; i-- > 0 && b.size() - i <= 22 + 65535;)
+    for (size_t i = b.size() - eocd_size + 1; i-- > 0 && b.size() - i <= eocd_size + 65535;)
         if (get32(b, i) == 0x06054b50) {
             eocd = i;
             break;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <unistd.h>
 
@@ -168,7 +169,7 @@ namespace {
 using m3 = std::array<std::array<double, 3>, 3>;
 
 m3 axis_rotation(int axis, double deg) {
-    const double a = deg * M_PI / 180.0, c = std::cos(a), s = std::sin(a);
+    const double a = deg * std::numbers::pi / 180.0, c = std::cos(a), s = std::sin(a);
     if (axis == 0) return {{{1, 0, 0}, {0, c, -s}, {0, s, c}}};
     if (axis == 1) return {{{c, 0, s}, {0, 1, 0}, {-s, 0, c}}};
     return {{{c, -s, 0}, {s, c, 0}, {0, 0, 1}}};

@@ -128,7 +128,7 @@ void inverse_kinematics(const std::vector<pose> & p, const extraction_options & 
 void uniform_skeleton(std::vector<pose> & p, const extraction_options & opt) {
     using namespace skeleton;
     const auto & tgt = opt.uniform_offsets;
-    if (tgt.size() != size_t(n_joints)) fail("feature extraction: uniform skeleton needs 22 target offsets, got %zu", tgt.size());
+    if (tgt.size() != size_t(n_joints)) fail("feature extraction: uniform skeleton needs %d target offsets, got %zu", n_joints, tgt.size());
     auto len = [](const v3 & a) { return std::sqrt(dot(a, a)); };
     const double src_leg = len(sub(p[0][r_knee], p[0][r_hip])) + len(sub(p[0][r_ankle], p[0][r_knee]));
     const double tgt_leg = std::max({std::fabs(tgt[r_knee][0]), std::fabs(tgt[r_knee][1]), std::fabs(tgt[r_knee][2])}) +
@@ -169,7 +169,7 @@ std::vector<std::array<float, 3>> cmu22_skeleton_offsets() {
 extracted_features features_from_positions(std::span<const float> positions, int T, const extraction_options & opt) {
     const int J = skeleton::n_joints;
     if (T < 2) fail("feature extraction needs at least 2 frames, got %d", T);
-    if (positions.size() != size_t(T) * J * 3) fail("feature extraction: expected [%d, 22, 3] positions, got %zu values", T, positions.size());
+    if (positions.size() != size_t(T) * J * 3) fail("feature extraction: expected [%d, %d, 3] positions, got %zu values", T, J, positions.size());
     for (size_t i = 0; i < positions.size(); ++i)
         if (!std::isfinite(positions[i])) fail("feature extraction: NaN or Inf at frame %zu, joint %zu", i / (J * 3), (i / 3) % J);
 

@@ -1,5 +1,6 @@
 // BVH skeletons onto the 22 HumanML3D/SMPL joints: JSON joint maps, unit detection, 20 fps resampling.
 #pragma once
+#include "engine/core/frame-rate.h"
 #include "engine/motion/bvh.h"
 #include "engine/motion/skeleton.h"
 
@@ -29,7 +30,7 @@ joint_map pick_joint_map(const bvh_motion & m, const std::string & where);
 
 struct retargeted {
     int frames = 0;
-    double fps = 20;
+    double fps = default_fps;
     double scale_to_m = 1;        // applied to the file's units
     std::string map_name;
     std::vector<float> positions; // [frames, 22, 3] metres, Y up

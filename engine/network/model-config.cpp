@@ -59,7 +59,7 @@ model_config parse_model_config(const std::string & json_text, const std::string
     else if (ns == "linear") c.noise_schedule = noise_schedule_kind::linear;
     else fail("%s: mdmp.config: noise_schedule '%s' is not supported (cosine, linear)", where.c_str(), ns.c_str());
     c.guidance = field<float>(j, "guidance", where, false, 2.5f);
-    c.fps = field<float>(j, "fps", where, false, 20.0f);
+    c.fps = field<float>(j, "fps", where, false, float(default_fps));
     c.layer_norm_eps = field<float>(j, "layer_norm_eps", where, false, 1e-5f);
     c.name = field<std::string>(j, "name", where, false, "");
     c.source = field<std::string>(j, "source", where, false, "");
@@ -75,7 +75,7 @@ void validate(const model_config & c, const std::string & where) {
     if (c.n_feats <= 0 || c.n_frames <= 1 || c.latent_dim <= 0 || c.num_layers <= 0 || c.num_heads <= 0 || c.ff_size <= 0 || c.diffusion_steps <= 0)
         bad("sizes must be positive (n_feats, n_frames > 1, latent_dim, num_layers, num_heads, ff_size, diffusion_steps)");
     if (c.latent_dim % c.num_heads != 0) bad("latent_dim is not divisible by num_heads");
-    if (c.representation == "hml_vec" && c.n_feats != 263 && c.n_feats != 251) bad("hml_vec needs n_feats 263 (22 joints) or 251 (KIT, 21 joints)");
+    if (c.representation == "hml_vec" && c.n_feats != hml_vec_feats && c.n_feats != hml_vec_feats_kit) bad("hml_vec needs n_feats 263 (22 joints) or 251 (KIT, 21 joints)");
     if (c.prefix_frames < 0 || c.prefix_frames >= c.n_frames) bad("prefix_frames must be in [0, n_frames)");
     if (c.text_cond && c.text_embed_dim <= 0) bad("cond_mode text needs text_embed_dim > 0");
     if (c.diffusion_steps > 100000) bad("diffusion_steps is implausibly large");

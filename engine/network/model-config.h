@@ -1,5 +1,7 @@
 // MDMP hyperparameters as stored in a model file's "mdmp.config" metadata (docs/model-format.md).
 #pragma once
+#include "engine/core/frame-rate.h"
+
 #include <string>
 
 namespace mdmp {
@@ -7,10 +9,13 @@ namespace mdmp {
 enum class activation_kind { gelu, relu };
 enum class noise_schedule_kind { cosine, linear };
 
+// hml_vec widths: HumanML3D's 22 joints (humanml::n_feats; engine/motion is not a dependency here) and KIT's 21.
+inline constexpr int hml_vec_feats = 263, hml_vec_feats_kit = 251;
+
 struct model_config {
     std::string arch = "mdmp";
     std::string representation = "hml_vec"; // "hml_vec" or "xyz"
-    int n_feats = 263;                       // F
+    int n_feats = hml_vec_feats;             // F
     int n_frames = 196;                      // N
     int latent_dim = 512;                    // D
     int num_layers = 8;
@@ -28,7 +33,7 @@ struct model_config {
     int diffusion_steps = 50;
     noise_schedule_kind noise_schedule = noise_schedule_kind::cosine;
     float guidance = 2.5f;
-    float fps = 20.0f;
+    float fps = float(default_fps);
     float layer_norm_eps = 1e-5f;
     std::string name;
     std::string source;

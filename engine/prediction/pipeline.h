@@ -6,9 +6,10 @@
 //   input_request in;  in.motion_path = "01_01.bvh";  in.text = "jump";
 //   mdmp_model m = load_model_or_builtin("");                // engine/prediction/builtin-assets.h
 //   prepared_input p = prepare_input(m, in);                 // throws mdmp::error naming file and field
-//   for (auto & n : p.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+//   for (auto & n : p.notes) std::fprintf(stderr, "note: %s\n", n.c_str()); // after the checks that may fail
 //   prediction_results r = run_prediction(m, pool, p.request);
 #pragma once
+#include "engine/core/frame-rate.h"
 #include "engine/network/model.h"
 #include "engine/prediction/prediction.h"
 
@@ -22,11 +23,14 @@ enum class motion_file_kind { bvh, positions_npy, features_npy, results_npz };
 const char * name_of(motion_file_kind k); // "BVH", "joint positions (.npy)", ...
 
 // How a motion file is read. An option that does not apply to the file's kind (a trim of a feature
-// file, a joint map for an .npy, a repetition of a BVH) is refused with an error, never ignored.
+// file, a joint map for an .npy, a repetition of a BVH) is refused with an error naming the file and
+// the field ("walk.npy: start_s does not apply to a HumanML3D feature file"), never ignored.
+// Applies:  start_s, duration_s: BVH, positions, results;  map_path: BVH;  fps: BVH, positions;
+//           rep, gt: results.
 struct motion_load_options {
     std::optional<double> start_s, duration_s; // trim, seconds of the file
     std::string map_path;                      // BVH: joint map JSON ("": the first built-in map that fits)
-    std::optional<double> fps;                 // BVH: resample to (20); positions .npy: their rate (20)
+    std::optional<double> fps;                 // BVH: resample to (20; prepare_input: the model's); positions .npy: their rate (20)
     std::optional<int> rep;                    // results .npz: this repetition's prediction (0)
     bool gt = false;                           // results .npz: the ground truth instead of a repetition
 };
@@ -36,13 +40,14 @@ struct loaded_motion {
     std::string path;
     motion_file_kind kind = motion_file_kind::bvh;
     int frames = 0;
-    double fps = 20;
-    std::vector<float> xyz;            // [frames, 22, 3]
-    std::vector<float> features;       // features_npy only: the file's feature vectors, trimmed like xyz
+    double fps = default_fps;
+    std::vector<float> xyz;            // [frames, 22, 3]; features_npy: recovered (263) or the features (66), else empty
+    std::vector<float> features;       // features_npy only: the file's feature vectors [frames, feature_dim]
     int feature_dim = 0;               // their width (263 for HumanML3D)
     std::vector<std::string> notes;    // what was done: map, units, frame rates, frames
 };
 
+// Throws mdmp::error naming the file and the field; NaN or Inf names the frame and the joint (feature).
 loaded_motion load_motion(const std::string & path, const motion_load_options & opt = {});
 
 struct input_request {
@@ -60,7 +65,9 @@ struct prepared_input {
 };
 
 // Fills `request` (keeping its other fields: reps, seed, guidance, ...) from the input, checked against
-// the model. Throws mdmp::error naming the file and the field.
+// the model (check_prediction_request). `in.text` (when set) replaces request.text; a text embedding
+// already in the request is kept unless text_embed_path is given. Throws mdmp::error naming the file
+// and the field.
 prepared_input prepare_input(const mdmp_model & model, const input_request & in, prediction_request request = {});
 
 } // namespace mdmp

@@ -12,6 +12,8 @@
 
 namespace mdmp {
 
+static_assert(hml_vec_feats == humanml::n_feats, "the model config and the feature transforms agree on HumanML3D");
+
 std::vector<float> features_to_xyz(const model_config & c, const float * f, int clips, int frames) {
     const int J = skeleton::n_joints;
     if (c.representation == "hml_vec") {
@@ -33,7 +35,7 @@ void check_prediction_request(const mdmp_model & model, const prediction_request
     const int N = c.n_frames, F = c.n_feats, R = req.reps, G = req.motion_frames;
     const int P = req.prefix_frames < 0 ? c.prefix_frames : req.prefix_frames;
     const std::string & where = req.input_name.empty() ? std::string("input motion") : req.input_name;
-    if (R < 1) fail("--reps must be at least 1, got %d", R);
+    if (R < 1) fail("reps must be at least 1, got %d", R);
     if (P < 1 || P >= N) fail("prefix of %d frames outside [1, %d) for this model", P, N);
     if (G < 1 || req.motion.size() != size_t(G) * F) fail("%s: expected [frames, %d] features, got %zu values", where.c_str(), F, req.motion.size());
     if (G < P) fail("%s: %d frames is shorter than the %d-frame prefix (%.2f s at %g fps)", where.c_str(), G, P, P / double(c.fps), double(c.fps));

@@ -25,8 +25,8 @@ struct prediction_request {
     bool denoising_fluctuation = true;
     // Replace frames < P of every prediction by the observed input after sampling, so each future starts
     // from the observed pose and place. Off: the model's reconstruction of those frames, as upstream
-    // (whose root drift over the prefix then moves the whole future).
-    bool observed_prefix = false;
+    // (whose root drift over the prefix then moves the whole future). On by default, as in `mdmp predict`.
+    bool observed_prefix = true;
     std::string input_name;         // stored with the results
 };
 

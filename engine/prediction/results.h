@@ -1,5 +1,7 @@
 // A prediction and its uncertainty as stored in results.npz (docs/results-format.md).
 #pragma once
+#include "engine/core/frame-rate.h"
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -12,7 +14,7 @@ struct prediction_results {
     int reps = 0, frames = 0, feats = 0; // R, N, F
     int pred_frames = 0;                 // meaningful frames (N unless imported)
     int prefix_frames = 0;
-    float fps = 20.0f;
+    float fps = float(default_fps);
     std::string text;
     int64_t seed = -1;
     float guidance = 1.0f;
