@@ -23,13 +23,13 @@ using rgba = std::array<float, 4>; // linear 0..1, straight (not premultiplied) 
 // its parent. Joint j is drawn as sphere j then bone parents[j] -> j, in index order.
 // render/build-scene.h fills one from the 22-joint skeleton (skeleton_22).
 struct skeleton_draw {
-    std::vector<vec3> joints;
-    std::vector<int> parents;       // same size as joints
-    std::vector<rgba> colors;       // same size as joints
+    std::vector<vec3> joints{};
+    std::vector<int> parents{};     // same size as joints
+    std::vector<rgba> colors{};     // same size as joints
     float joint_radius_m = 0.035f;  // 0: bones only (faint repetitions)
     float bone_radius_m = 0.022f;
     bool detailed = true;           // false: coarse meshes (faint repetitions, ghosts)
-    std::vector<int> contact_joints; // joints casting a soft contact shadow on the floor (detailed only)
+    std::vector<int> contact_joints{}; // joints casting a soft contact shadow on the floor (detailed only)
 };
 
 // A triangle mesh for renderer::upload_mesh: per-vertex positions and normals, three indices per triangle

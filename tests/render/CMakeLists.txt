@@ -1,5 +1,5 @@
 # Renderer tests: real frames on headless EGL (llvmpipe in CI), golden images, video round trips.
-add_executable(mdmp_render_tests test-render.cpp ../support/demo-clip.cpp)
+add_executable(mdmp_render_tests test-render.cpp test-renderer-target.cpp ../support/demo-clip.cpp)
 target_link_libraries(mdmp_render_tests PRIVATE mdmp_render GTest::gtest GTest::gtest_main)
 target_compile_definitions(mdmp_render_tests PRIVATE
   MDMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
