@@ -1,6 +1,7 @@
 // Text overlays in GL (render/text-layer.h) against the CPU compositor (render/text.h) on the same flat
 // background: the same layout to the pixel, and differences only where a glyph's coverage is partial.
 #include "render/egl-context.h"
+#include "render/frame-writer.h"
 #include "render/gl.h"
 #include "render/text-layer.h"
 #include "render/text.h"
@@ -11,6 +12,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <optional>
 
 using namespace mdmp::render;
@@ -236,5 +238,33 @@ TEST_P(TextLayer, AtlasGrowsAndKeepsEveryGlyph) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Api, TextLayer, ::testing::Values("gl", "gles"));
+
+TEST(FrameWriterText, FramesWithoutOverlaysLoadNoFont) {
+    // A font that cannot load: a frame that has its text already is written, one with overlays fails on it.
+    const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "mdmp-text-frame-writer";
+    std::filesystem::create_directories(dir);
+    const char * old = std::getenv("MDMP_FONT");
+    const std::string saved = old ? old : "";
+    setenv("MDMP_FONT", "/nonexistent/font.ttf", 1);
+    const std::vector<uint8_t> frame(8 * 4 * 4, 200);
+    {
+        frame_writer w({frame_output::kind::png_file, (dir / "plain.png").string()}, 8, 4);
+        w.submit(std::vector<uint8_t>(frame));
+        EXPECT_NO_THROW(w.finish());
+        EXPECT_EQ(w.frames_written(), 1);
+        EXPECT_TRUE(std::filesystem::exists(dir / "plain.png"));
+    }
+    std::string error;
+    try {
+        frame_writer w({frame_output::kind::png_file, (dir / "text.png").string()}, 8, 4);
+        w.submit(std::vector<uint8_t>(frame), {text_overlay{"x"}});
+        w.finish();
+    } catch (const std::exception & e) {
+        error = e.what();
+    }
+    if (old) setenv("MDMP_FONT", saved.c_str(), 1); else unsetenv("MDMP_FONT");
+    EXPECT_NE(error.find("/nonexistent/font.ttf"), std::string::npos) << "error: " << error;
+    EXPECT_FALSE(std::filesystem::exists(dir / "text.png"));
+}
 
 } // namespace
