@@ -83,7 +83,7 @@ joint_map pick_joint_map(const bvh_motion & m, const std::string & where) {
         if (miss.empty()) return map;
         tried += (tried.empty() ? "" : "; ") + map.name + " lacks " + miss.front();
     }
-    fail("%s: no built-in joint map fits this skeleton (%s); give one with --map (docs/motion-formats.md)", where.c_str(), tried.c_str());
+    fail("%s: no built-in joint map fits this skeleton (%s); give a joint map file (map_path; docs/motion-formats.md)", where.c_str(), tried.c_str());
 }
 
 retargeted retarget_bvh(const bvh_motion & m, const joint_map & map, double fps, const std::string & where) {

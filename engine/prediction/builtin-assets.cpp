@@ -22,7 +22,7 @@ bool have_builtin_model() { return !between(mdmp_builtin_model_begin, mdmp_built
 
 mdmp_model load_model_or_builtin(const std::string & path) {
     if (!path.empty() && path != builtin_model_name) return load_model(path);
-    if (!have_builtin_model()) fail("this build of mdmp has no built-in model (assets/models/ was empty when it was built): give --model FILE");
+    if (!have_builtin_model()) fail("this build of mdmp has no built-in model (assets/models/ was empty when it was built): give a model file");
     return load_model(between(mdmp_builtin_model_begin, mdmp_builtin_model_end), builtin_model_name);
 }
 
