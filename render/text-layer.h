@@ -28,6 +28,8 @@ namespace mdmp::render {
 
 class text_layer {
 public:
+    // Compiles shaders/text.{vert,frag} for GLSL 330 core or 300 es; leaves vertex array 0, its own buffer
+    // on GL_ARRAY_BUFFER and the atlas on GL_TEXTURE_2D of the active unit. gl must outlive the layer.
     text_layer(const gl_api & gl, bool gles, const std::string & font_path);
     text_layer(const text_layer &) = delete;
     text_layer & operator=(const text_layer &) = delete;
