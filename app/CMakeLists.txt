@@ -1,6 +1,8 @@
-add_executable(mdmp main.cpp)
+add_executable(mdmp main.cpp info-command.cpp convert-command.cpp predict-command.cpp)
 target_link_libraries(mdmp PRIVATE mdmp_engine)
 target_include_directories(mdmp PRIVATE ${PROJECT_SOURCE_DIR})
+# `mdmp --version` prints the project version.
+target_compile_definitions(mdmp PRIVATE MDMP_VERSION="${PROJECT_VERSION}")
 
 # The renderer's command lives in render-command.cpp beside main.cpp.
 if(TARGET mdmp_render)

@@ -34,6 +34,7 @@ add_library(mdmp_render STATIC
   frame-writer.cpp
   png-encoder.cpp
   build-scene.cpp
+  render-job.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp
 )
 target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

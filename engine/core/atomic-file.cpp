@@ -9,6 +9,14 @@
 
 namespace mdmp {
 
+void check_writable(const std::string & path) {
+    const std::string probe = path + ".tmp-" + std::to_string(::getpid());
+    FILE * f = std::fopen(probe.c_str(), "wb");
+    if (!f) fail("%s: cannot write here: %s", path.c_str(), std::strerror(errno));
+    std::fclose(f);
+    std::remove(probe.c_str());
+}
+
 void write_file_atomically(const std::string & path, const std::string & bytes) {
     const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
     FILE * f = std::fopen(tmp.c_str(), "wb");

@@ -4,5 +4,11 @@
 #include <string>
 
 namespace mdmp {
+
 void write_file_atomically(const std::string & path, const std::string & bytes);
-}
+
+// The one "can I write here" probe: creates and removes a temporary file beside `path`, so a command
+// fails early (before minutes of sampling or rendering) with "PATH: cannot write here: reason".
+void check_writable(const std::string & path);
+
+} // namespace mdmp

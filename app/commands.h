@@ -1,0 +1,18 @@
+// The mdmp commands: each parses its options with its table and prints what it did; the work is in
+// engine/ and render/. Registered in app/main.cpp; errors are thrown (usage_error: exit 2, else 1).
+#pragma once
+#include "engine/core/option-table.h"
+
+namespace mdmp {
+
+int cmd_info(int argc, char ** argv);     // app/info-command.cpp
+int cmd_convert(int argc, char ** argv);  // app/convert-command.cpp
+int cmd_predict(int argc, char ** argv);  // app/predict-command.cpp
+int cmd_sample(int argc, char ** argv);   // app/predict-command.cpp
+
+const option_table & info_options();
+const option_table & convert_options();
+const option_table & predict_options();
+const option_table & sample_options();
+
+} // namespace mdmp

@@ -1,0 +1,203 @@
+#include "render/render-job.h"
+
+#include "engine/core/atomic-file.h"
+#include "engine/core/error.h"
+#include "engine/motion/skeleton.h"
+#include "engine/prediction/results.h"
+#include "render/frame-writer.h"
+#include "render/renderer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <memory>
+#include <thread>
+#include <vector>
+
+namespace mdmp::render {
+
+namespace {
+
+constexpr int max_msaa = 16;
+constexpr int auto_msaa = 4, auto_msaa_software_sequence = 2;
+
+bool ends_with(const std::string & s, const char * suffix) {
+    const std::string x = suffix;
+    return s.size() >= x.size() && s.compare(s.size() - x.size(), x.size(), x) == 0;
+}
+
+option_table make_table() {
+    using t = option_type;
+    option_table tb;
+    tb.command = "render";
+    tb.args = "RESULTS.npz";
+    tb.min_args = tb.max_args = 1;
+    tb.json_args = {"input"};
+    tb.summary = "renders a results file headlessly (EGL): a PNG sequence, an MP4, a still or a keyframe strip";
+    tb.options = {
+        {.name = "out", .type = t::string, .value_name = "DIR|FILE.png", .help = "PNG sequence DIR/frame_00000.png ... (or the PNG file of --still/--strip)"},
+        {.name = "video", .type = t::string, .value_name = "FILE.mp4", .help = "MP4, H.264 (avc1; mp4v when no H.264 encoder), odd sizes padded to even"},
+        {.name = "still", .type = t::integer, .min = 0, .value_name = "FRAME", .help = "one frame as a PNG (--out FILE.png, default RESULTS_frameFRAME.png)"},
+        {.name = "strip", .type = t::integer, .min = 1, .max = 1000, .value_name = "N", .help = "N keyframes in one PNG (--out FILE.png, default RESULTS_strip.png)"},
+        {.name = "width", .type = t::integer, .default_text = "1280", .min = min_image_size, .max = max_image_size, .value_name = "W", .help = "image width, pixels"},
+        {.name = "height", .type = t::integer, .default_text = "720", .min = min_image_size, .max = max_image_size, .value_name = "H", .help = "image height, pixels"},
+        {.name = "fps", .type = t::number, .min = 0, .min_exclusive = true, .value_name = "F", .help = "video frame rate", .default_help = "the results' rate"},
+        {.name = "msaa", .type = t::string, .default_text = "auto", .value_name = "auto|N",
+         .help = "samples per pixel (0, 1, 2, 4, 8, 16); auto: 4, but 2 for sequences and videos on a software renderer"},
+        {.name = "camera", .type = t::string, .default_text = "three-quarter", .value_name = "front|side|top|three-quarter|follow|orbit", .help = "camera"},
+        {.name = "zones", .type = t::string, .default_text = "mode_divergence", .value_name = "mode_divergence|denoising|predicted_variance|none",
+         .help = "the uncertainty drawn as presence zones"},
+        {.name = "zone-scale", .type = t::number, .default_text = "2", .min = 0, .min_exclusive = true, .value_name = "K", .help = "zone radius in standard deviations"},
+        {.name = "zone-joints", .type = t::int_list, .min = 0, .max = skeleton::n_joints - 1, .value_name = "J,J,...", .help = "joints with zones",
+         .default_help = "15,20,21,10,11,0: head, wrists, feet, pelvis"},
+        {.name = "rep", .type = t::integer, .min = 0, .value_name = "R", .help = "highlight repetition R", .default_help = "the mean of the repetitions"},
+        {.name = "ghosts", .type = t::integer, .default_text = "0", .min = 0, .max = max_ghosts, .value_name = "N", .help = "earlier poses drawn paler (stop-motion look)"},
+        {.name = "no-reps", .help = "hide the faint repetitions"},
+        {.name = "no-gt", .help = "hide the ground truth"},
+        {.name = "no-trails", .help = "hide the root trajectories on the floor"},
+        {.name = "no-text", .help = "no overlays (title, time, phase, legend, MPJPE)"},
+        {.name = "no-outside", .help = "do not turn a zone red when the ground truth leaves it"},
+        {.name = "egl-platform", .type = t::choice, .choices = "device|surfaceless|gbm|default", .help = "EGL platform", .default_help = "auto, or $MDMP_EGL_PLATFORM"},
+        {.name = "egl-device", .type = t::integer, .min = 0, .value_name = "I", .help = "EGL device index", .default_help = "auto, or $MDMP_EGL_DEVICE"},
+        {.name = "gl-api", .type = t::choice, .choices = "gl|gles", .help = "OpenGL or OpenGL ES", .default_help = "GL core, then GLES"},
+        {.name = "quiet", .help = "print nothing but errors"},
+        {.name = "verbose", .help = "log every EGL attempt"},
+    };
+    return tb;
+}
+
+} // namespace
+
+const option_table & render_job_options() {
+    static const option_table table = make_table();
+    return table;
+}
+
+render_job job_from_options(const option_values & v) {
+    render_job j;
+    j.input = v.args.at(0);
+    j.width = int(v.integer("width"));
+    j.height = int(v.integer("height"));
+    if (v.given("fps")) j.fps = float(v.number("fps"));
+    const std::string msaa = v.text("msaa");
+    if (msaa != "auto") {
+        const auto n = to_integer(msaa);
+        if (!n || *n < 0 || *n > max_msaa || (*n > 1 && (*n & (*n - 1)) != 0))
+            fail_usage("--msaa: '%s' is not auto, 0, 1, 2, 4, 8 or 16", msaa.c_str());
+        j.msaa = int(*n);
+    }
+    scene_options & so = j.scene;
+    so.width = j.width;
+    so.height = j.height;
+    so.camera = parse_camera_mode(v.text("camera"));
+    so.zones = parse_zone_stat(v.text("zones"));
+    so.zone_scale = float(v.number("zone-scale"));
+    if (v.given("zone-joints")) so.zone_joints = v.ints("zone-joints");
+    if (v.given("rep")) so.rep = int(v.integer("rep"));
+    so.ghosts = int(v.integer("ghosts"));
+    so.show_reps = !v.flag("no-reps");
+    so.show_gt = !v.flag("no-gt");
+    so.trails = !v.flag("no-trails");
+    so.text = !v.flag("no-text");
+    so.highlight_outside = !v.flag("no-outside");
+    j.egl.platform = v.text("egl-platform");
+    if (v.given("egl-device")) j.egl.device = int(v.integer("egl-device"));
+    j.egl.api = v.text("gl-api");
+    j.egl.verbose = v.flag("verbose");
+
+    const std::string out = v.text("out");
+    j.video = v.text("video");
+    if (v.given("still")) j.still = int(v.integer("still"));
+    if (v.given("strip")) j.strip = int(v.integer("strip"));
+    if (out.empty() && j.video.empty() && j.still < 0 && j.strip <= 0)
+        fail("nothing to render: give --out DIR, --video FILE.mp4, --still FRAME or --strip N");
+    if (j.still >= 0 && j.strip > 0) fail_usage("--still and --strip each make one image; give one of them");
+    if (!j.video.empty() && !ends_with(j.video, ".mp4")) fail_usage("--video %s: the file name must end in .mp4", j.video.c_str());
+    if (j.still >= 0 || j.strip > 0) {
+        // --out names the single image; the sequence is not written then.
+        const std::string stem = (std::filesystem::path(j.input).parent_path() / std::filesystem::path(j.input).stem()).string();
+        j.image = !out.empty() ? out : j.strip > 0 ? stem + "_strip.png" : format("%s_frame%03d.png", stem.c_str(), j.still);
+        if (!ends_with(j.image, ".png")) fail_usage("--out %s: a still or a strip is one PNG; the name must end in .png", j.image.c_str());
+    } else {
+        j.png_dir = out;
+    }
+    return j;
+}
+
+namespace {
+
+// Draws one scene and hands the pixels to every writer (the last one gets them without a copy).
+void draw_to(renderer & rr, const scene & s, std::vector<std::unique_ptr<frame_writer>> & writers) {
+    std::vector<uint8_t> rgba;
+    rr.draw(s);
+    rr.read_rgba(rgba);
+    for (size_t k = 0; k < writers.size(); ++k) {
+        std::vector<uint8_t> copy = k + 1 < writers.size() ? rgba : std::move(rgba);
+        writers[k]->submit(std::move(copy), s.texts);
+    }
+}
+
+} // namespace
+
+render_summary run_render_job(const render_job & job, const render_callbacks & cb) {
+    const clip c = prepare_clip(read_results(job.input), job.input, job.scene);
+    if (job.still >= c.frames) fail("--still %d: the clip has frames 0..%d", job.still, c.frames - 1);
+    render_summary sum;
+    sum.video_fps = job.fps > 0 ? job.fps : c.r.fps;
+
+    // Outputs are checked (and opened) before the GL context exists, so a bad path fails fast.
+    const bool single = job.still >= 0 || job.strip > 0;
+    std::vector<std::unique_ptr<frame_writer>> image_writer, writers;
+    if (single) {
+        check_writable(job.image);
+        image_writer.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::png_file, job.image, 0, 0}, job.width, job.height));
+    }
+    // Two PNG encoders when there are cores for them: zlib is the slowest stage after rendering.
+    const int png_workers = std::thread::hardware_concurrency() >= 2 ? 2 : 1;
+    if (!job.png_dir.empty())
+        writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::png_sequence, job.png_dir, 0, 0, png_workers}, job.width, job.height));
+    if (!job.video.empty())
+        writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::video, job.video, sum.video_fps, 0}, job.width, job.height));
+
+    egl_context ctx = egl_context::create(job.egl);
+    // On a software renderer (llvmpipe) the fill cost grows about linearly with the samples, so sequences and
+    // videos get 2 (most of the smoothing of 4); single images, and hardware GPUs, keep 4.
+    renderer_options ro;
+    ro.width = job.width;
+    ro.height = job.height;
+    ro.msaa = job.msaa;
+    render_setup setup;
+    if (job.msaa < 0) {
+        const bool cheap = ctx.info().software && !writers.empty();
+        ro.msaa = cheap ? auto_msaa_software_sequence : auto_msaa;
+        setup.msaa_why = cheap ? " (auto: software renderer, many frames; --msaa 4 for smoother edges)" : " (auto)";
+    }
+    renderer rr(ctx.info(), ro);
+    setup.context = ctx.describe();
+    setup.width = job.width;
+    setup.height = job.height;
+    setup.msaa = std::min(std::max(ro.msaa, 1), ctx.info().max_samples);
+    setup.transparency = rr.transparency();
+    if (cb.on_setup) cb.on_setup(setup);
+
+    if (single) {
+        draw_to(rr, job.strip > 0 ? strip_scene(c, job.scene, job.strip) : frame_scene(c, job.scene, job.still), image_writer);
+        image_writer[0]->finish();
+        sum.image = job.image;
+        sum.image_what = job.strip > 0 ? format("%d keyframes", std::min(job.strip, c.frames)) : format("frame %d", job.still);
+    }
+    if (writers.empty()) return sum;
+
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int f = 0; f < c.frames; ++f) {
+        draw_to(rr, frame_scene(c, job.scene, f), writers);
+        if (cb.on_frame) cb.on_frame(f + 1, c.frames);
+    }
+    for (auto & w : writers) w->finish();
+    sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sum.frames = c.frames;
+    if (!job.video.empty()) sum.codec = writers.back()->codec();
+    return sum;
+}
+
+} // namespace mdmp::render
