@@ -5,7 +5,7 @@
 //   scene s;
 //   s.skeletons.push_back({.joints = xyz, .parents = {-1, 0, 1}, .colors = {c, c, c}});
 //   s.spheres.push_back({{0, 1, 0}, 0.1f, {0.2f, 0.8f, 0.9f, 0.25f}});
-//   s.meshes.push_back({r.upload_mesh(cube), translation(0, 1, 0), {0.8f, 0.2f, 0.2f, 1}});
+//   s.meshes.push_back({r.upload_mesh(cube), model_4x4, {0.8f, 0.2f, 0.2f, 1}});  // renderer::upload_mesh
 //   s.camera = look_at({0, 1.5f, 4}, {0, 1, 0});
 #pragma once
 #include <array>
