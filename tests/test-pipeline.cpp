@@ -136,7 +136,7 @@ TEST(Pipeline, TrimsByStartAndDuration) {
     loaded_motion m = load_motion(path, o);
     ASSERT_EQ(m.frames, 20);
     EXPECT_EQ(m.xyz, std::vector<float>(xyz.begin() + 10 * J * 3, xyz.begin() + 30 * J * 3));
-    EXPECT_TRUE(has_note(m.notes, "frames 10 to 30 of 40")) << (m.notes.empty() ? "no notes" : m.notes.back());
+    EXPECT_TRUE(has_note(m.notes, "walk.npy: 20 frames from frame 10 of 40 (1.00 s from 0.50 s)")) << (m.notes.empty() ? "no notes" : m.notes.back());
     o.duration_s = 5.0; // past the end: to the end
     EXPECT_EQ(load_motion(path, o).frames, 30);
     o.duration_s.reset();

@@ -112,7 +112,7 @@ void trim(loaded_motion & lm, const motion_load_options & o) {
     const int f1 = o.duration_s ? std::min(lm.frames, f0 + int(std::lround(*o.duration_s * lm.fps))) : lm.frames;
     if (f1 <= f0) fail("%s: duration_s %g s is shorter than a frame at %g fps", lm.path.c_str(), *o.duration_s, lm.fps);
     if (f0 == 0 && f1 == lm.frames) return;
-    lm.notes.push_back(format("%s: frames %d to %d of %d (%.2f s from %.2f s)", lm.path.c_str(), f0, f1, lm.frames, (f1 - f0) / lm.fps, f0 / lm.fps));
+    lm.notes.push_back(format("%s: %d frames from frame %d of %d (%.2f s from %.2f s)", lm.path.c_str(), f1 - f0, f0, lm.frames, (f1 - f0) / lm.fps, f0 / lm.fps));
     lm.xyz = std::vector<float>(lm.xyz.begin() + size_t(f0) * pose_values, lm.xyz.begin() + size_t(f1) * pose_values);
     lm.frames = f1 - f0;
 }
