@@ -4,6 +4,7 @@
 //
 //   mdmp_bench_render [--frames 196] [--reps 10] [--width 1280] [--height 720] [--msaa 4] [--dir /tmp/x]
 //   mdmp_bench_render --write-results clip.npz     # the same clip as a results file (for the baseline)
+//   mdmp_bench_render --target 1                    # also: draw(scene, target) into a caller's framebuffer
 #include "engine/core/error.h"
 #include "render/build-scene.h"
 #include "tests/support/demo-clip.h"
@@ -37,7 +38,7 @@ int main(int argc, char ** argv) {
         demo_clip_options dc;
         renderer_options ro;
         scene_options so;
-        bool no_floor = false, no_shadows = false;
+        bool no_floor = false, no_shadows = false, into_target = false;
         std::string dir = "/tmp/mdmp-bench-render-" + std::to_string(getpid()), write_results_to;
         for (int i = 1; i + 1 < argc; i += 2) {
             const std::string k = argv[i], v = argv[i + 1];
@@ -52,6 +53,7 @@ int main(int argc, char ** argv) {
             else if (k == "--shadows") no_shadows = v == "0";
             else if (k == "--zones") so.zones = parse_zone_stat(v);
             else if (k == "--reps-shown") so.show_reps = v != "0";
+            else if (k == "--target") into_target = v != "0";
             else fail("unknown option %s", k.c_str());
         }
         prediction_results res = make_demo_results(dc);
@@ -92,6 +94,28 @@ int main(int argc, char ** argv) {
             std::printf("%-28s %6.1f frames/s  (%.2f s wall, %.1f ms CPU/frame)\n", what, c.frames / secs, secs, 1000 * cpu / c.frames);
         };
         run("render + readback", nullptr);
+        if (into_target) {
+            // The window path: the frame blitted into a framebuffer the caller owns, read back from there.
+            const gl_api & gl = rr.gl();
+            gl_framebuffer fbo = make_framebuffer(gl);
+            gl_renderbuffer color = make_renderbuffer(gl);
+            gl.BindRenderbuffer(GL_RENDERBUFFER, color.id());
+            gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, ro.width, ro.height);
+            gl.BindFramebuffer(GL_FRAMEBUFFER, fbo.id());
+            gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
+            gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+            rgba.resize(size_t(ro.width) * size_t(ro.height) * 4);
+            const auto t0 = std::chrono::steady_clock::now();
+            const double c0 = cpu_seconds();
+            for (int f = 0; f < c.frames; ++f) {
+                rr.draw(frame_scene(c, so, f), {fbo.id(), 0, 0, ro.width, ro.height, true});
+                gl.ReadPixels(0, 0, ro.width, ro.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+            }
+            const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            std::printf("%-28s %6.1f frames/s  (%.2f s wall, %.1f ms CPU/frame)\n", "into a framebuffer + readback", c.frames / secs, secs,
+                        1000 * (cpu_seconds() - c0) / c.frames);
+            gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+        }
         frame_output png{frame_output::kind::png_sequence, dir + "/png", 20, 0, 2};
         run("to PNG sequence", &png);
         frame_output mp4{frame_output::kind::video, dir + "/clip.mp4", 20, 0};

@@ -16,11 +16,9 @@ namespace mdmp::render {
 namespace {
 
 constexpr float pi = std::numbers::pi_v<float>;
-constexpr int max_image_size = 8192;
-
 void check_size(int width, int height, const char * what) {
-    if (width < 2 || height < 2 || width > max_image_size || height > max_image_size)
-        fail("%s: image size %dx%d is out of range (2..%d)", what, width, height, max_image_size);
+    if (width < 2 || height < 2 || width > max_target_size || height > max_target_size)
+        fail("%s: image size %dx%d is out of range (2..%d)", what, width, height, max_target_size);
 }
 
 // Unit sphere: position = normal.

@@ -110,8 +110,8 @@ void renderer::draw(const scene & s) {
 }
 
 void renderer::draw(const scene & s, const draw_target & t) {
-    if (t.width < 2 || t.height < 2 || t.width > 8192 || t.height > 8192)
-        fail("draw_target: viewport size %dx%d is out of range (2..8192)", t.width, t.height);
+    if (t.width < 2 || t.height < 2 || t.width > max_target_size || t.height > max_target_size)
+        fail("draw_target: viewport size %dx%d is out of range (2..%d)", t.width, t.height, max_target_size);
     check_scene(s);
     const gl_state_guard guard(gl_, caps_.gles);
     if (t.width != t_.width || t.height != t_.height) make_targets(t.width, t.height);

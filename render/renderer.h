@@ -37,6 +37,8 @@
 
 namespace mdmp::render {
 
+inline constexpr int max_target_size = 8192; // pixels per side, for renderer_options, resize and draw_target
+
 struct renderer_options {
     int width = 1280;  // pixels
     int height = 720;  // pixels
