@@ -66,7 +66,7 @@ int main(int argc, char ** argv) {
         so.height = ro.height;
         const clip c = prepare_clip(res, "bench clip", so);
         egl_context ctx = egl_context::create({});
-        renderer rr(ctx.info(), ro);
+        renderer rr(ctx.caps(), egl_context::loader(), ro);
         std::printf("renderer: %s\nclip: %d frames, GT + %d predictions, %zu zones, %dx%d, MSAA %d\n", ctx.describe().c_str(), c.frames,
                     c.r.reps, so.zone_joints.empty() ? size_t(6) : so.zone_joints.size(), ro.width, ro.height, rr.samples());
         std::vector<uint8_t> rgba;
@@ -86,7 +86,7 @@ int main(int argc, char ** argv) {
                 s.floor.contact_shadows = !no_shadows;
                 rr.draw(s);
                 rr.read_rgba(rgba);
-                if (w) w->submit(std::move(rgba), s.texts);
+                if (w) w->submit(std::move(rgba));
             }
             if (w) w->finish();
             const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -3,7 +3,6 @@
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "render/png-encoder.h"
-#include "render/text.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
@@ -23,7 +22,6 @@ namespace mdmp::render {
 namespace fs = std::filesystem;
 
 struct frame_writer::worker_state {
-    std::unique_ptr<text_renderer> text; // loaded with the first frame that has overlays
     png_encoder png;
     cv::Mat bgr;          // reused from frame to frame
     std::string file;     // the encoded PNG
@@ -82,13 +80,11 @@ frame_writer::~frame_writer() {
     }
 }
 
-void frame_writer::submit(std::vector<uint8_t> && rgba) { submit(std::move(rgba), {}); }
-
-void frame_writer::submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts) {
+void frame_writer::submit(std::vector<uint8_t> && rgba) {
     std::unique_lock<std::mutex> lk(mu_);
     cv_.wait(lk, [&] { return queue_.size() < 2 * workers_.size() + 1 || error_; });
     if (error_) std::rethrow_exception(error_);
-    queue_.push_back({std::move(rgba), std::move(texts), submitted_++});
+    queue_.push_back({std::move(rgba), submitted_++});
     lk.unlock();
     cv_.notify_all();
 }
@@ -120,10 +116,6 @@ void frame_writer::write(job & j, worker_state & w) {
     if (j.rgba.size() != size_t(width_) * size_t(height_) * 4) fail("frame_writer: frame has the wrong size");
     const cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()); // top row first: no flip
     cv::cvtColor(rgba, w.bgr, cv::COLOR_RGBA2BGR);
-    if (!j.texts.empty()) {
-        if (!w.text) w.text = std::make_unique<text_renderer>(default_font_path());
-        w.text->draw(w.bgr, j.texts);
-    }
     const int index = j.index;
     if (out_.what == frame_output::kind::video) {
         if ((width_ & 1) || (height_ & 1)) {

@@ -1,14 +1,11 @@
 // The back end of the frame pipeline: read-back RGBA frames go through a bounded queue to one worker
-// thread that converts them to BGR, composites any CPU text overlays (FreeType), and writes a PNG sequence, a single
-// PNG, or an MP4 (OpenCV FFmpeg, H.264 'avc1', falling back to 'mp4v'). Every output is written under a
+// thread that converts them to BGR and writes a PNG sequence, a single PNG, or an MP4 (OpenCV FFmpeg, H.264 'avc1', falling back to 'mp4v'). Every output is written under a
 // temporary name and renamed when complete; an abandoned writer removes its temporary file.
 //
 //   frame_writer w({frame_output::kind::video, "out.mp4", 20}, 1280, 720);
 //   for (...) w.submit(std::move(rgba));   // the frame has its text (render/text-layer.h drew it in GL)
 //   w.finish();                     // joins; rethrows the worker's error; renames the video into place
 #pragma once
-#include "render/scene.h"
-
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -33,7 +30,6 @@ struct frame_output {
     int workers = 1;            // encoding threads for PNG sequences (videos: always 1)
 };
 
-class text_renderer;
 class png_encoder;
 
 class frame_writer {
@@ -46,9 +42,6 @@ public:
     // Queues one frame (width*height*4 bytes RGBA, top row first, as renderer::read_rgba gives it); blocks while 2 frames per worker are pending.
     // Throws the worker's error if it has failed.
     void submit(std::vector<uint8_t> && rgba);
-    // The same, with overlays composited on the CPU (render/text.h) before encoding; the font is loaded
-    // with the first frame that has any.
-    void submit(std::vector<uint8_t> && rgba, std::vector<text_overlay> texts);
     void finish();
     int frames_written() const { return written_.load(); }
     const std::string & codec() const { return codec_; } // "avc1" or "mp4v" for videos
@@ -56,7 +49,6 @@ public:
 private:
     struct job {
         std::vector<uint8_t> rgba;
-        std::vector<text_overlay> texts;
         int index = 0;
     };
     void run(int worker);

@@ -133,7 +133,7 @@ void draw_to(renderer & rr, const scene & s, std::vector<std::unique_ptr<frame_w
     rr.read_rgba(rgba);
     for (size_t k = 0; k < writers.size(); ++k) {
         std::vector<uint8_t> copy = k + 1 < writers.size() ? rgba : std::move(rgba);
-        writers[k]->submit(std::move(copy), s.texts);
+        writers[k]->submit(std::move(copy));
     }
 }
 
@@ -172,7 +172,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         ro.msaa = cheap ? auto_msaa_software_sequence : auto_msaa;
         setup.msaa_why = cheap ? " (auto: software renderer, many frames; --msaa 4 for smoother edges)" : " (auto)";
     }
-    renderer rr(ctx.info(), ro);
+    renderer rr(ctx.caps(), egl_context::loader(), ro);
     setup.context = ctx.describe();
     setup.width = job.width;
     setup.height = job.height;

@@ -5,6 +5,7 @@
 #include "engine/core/error.h"
 #include "render/gl-state.h"
 #include "render/shaders.h"
+#include "render/text-layer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -53,9 +54,6 @@ void cylinder_mesh(int slices, std::vector<float> & v, std::vector<uint32_t> & i
 
 } // namespace
 
-renderer::renderer(const egl_context_info & info, const renderer_options & opt)
-    : renderer(caps_of(info), &egl_context::proc_address, opt) {}
-
 renderer::renderer(const gl_caps & caps, gl_loader load, const renderer_options & opt) : caps_(caps), opt_(opt) {
     check_size(opt_.width, opt_.height, "renderer_options");
     gl_ = load_gl_api(load);
@@ -70,6 +68,9 @@ renderer::renderer(const gl_caps & caps, gl_loader load, const renderer_options 
     if (oit_) set_transparency("");
     make_builtin_meshes();
 }
+
+// Out of line, where text_layer is complete.
+renderer::~renderer() = default;
 
 void renderer::set_transparency(const std::string & why_not_oit) {
     transparency_ = oit_ ? mdmp::format("weighted blended OIT (RGBA16F accumulation + R16F revealage, %s%s)",

@@ -5,6 +5,7 @@
 #include "engine/core/error.h"
 #include "render/gl-state.h"
 #include "render/math.h"
+#include "render/text-layer.h"
 
 #include <algorithm>
 #include <cmath>
@@ -138,9 +139,11 @@ void renderer::finish_frame(const scene & s) {
     // y = 0, before read_rgba() reads it or draw(scene, target) blits it. Overlays drawn here appear in both.
     gl_.BindFramebuffer(GL_FRAMEBUFFER, final_fbo());
     gl_.Viewport(0, 0, t_.width, t_.height);
-    // TEXT LAYER HOOK (render/text-layer.h): text_layer.draw(s.texts, t_.width, t_.height, true) draws into the
-    // bound framebuffer and viewport; gl_state_guard in draw() restores whatever it changes.
-    (void)s;
+    // Text last, one texel per pixel on the resolved frame, so every target gets the same glyphs; the
+    // gl_state_guard of draw() restores whatever the layer changes.
+    if (s.texts.empty()) return;
+    if (!text_) text_ = std::make_unique<text_layer>(gl_, caps_.gles, opt_.font_path.empty() ? default_font_path() : opt_.font_path);
+    text_->draw(s.texts, t_.width, t_.height, true);
 }
 
 void renderer::render_frame(const scene & s) {

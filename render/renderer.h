@@ -25,17 +25,19 @@
 //   std::vector<uint8_t> rgba;  r.draw(s);  r.read_rgba(rgba);          // RGBA8, top row first
 //   r.draw(s, {.framebuffer = 0, .width = win_w, .height = win_h});       // into a window's back buffer
 #pragma once
-#include "render/egl-context.h"
 #include "render/gl.h"
 #include "render/math.h"
 #include "render/scene.h"
 
 #include <array>
+#include <memory>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 namespace mdmp::render {
+
+class text_layer;
 
 inline constexpr int max_target_size = 8192; // pixels per side, for renderer_options, resize and draw_target
 
@@ -45,6 +47,7 @@ struct renderer_options {
     int msaa = 4;      // samples; 1 (or 0) disables MSAA; clamped to GL_MAX_SAMPLES
     bool weighted_blended_oit = true; // false: translucent spheres sorted back to front (also the fallback)
     bool oit_one_pass = true;         // false: the two-pass OIT of contexts without glBlendFunci (GL 3.3, GLES 3.0)
+    std::string font_path = "";       // text overlays ("": render/text.h default_font_path()); loaded with the first text
 };
 
 // Where draw(scene, target) puts the frame: a viewport of the caller's framebuffer.
@@ -63,8 +66,7 @@ float oit_weight(float distance_m, float alpha);
 class renderer {
 public:
     renderer(const gl_caps & caps, gl_loader load, const renderer_options & opt);
-    // The headless convenience: the capabilities of an egl_context and eglGetProcAddress.
-    renderer(const egl_context_info & info, const renderer_options & opt);
+    ~renderer();
     renderer(const renderer &) = delete;
     renderer & operator=(const renderer &) = delete;
 
@@ -157,6 +159,7 @@ private:
     } shadow_u_{};
     GLint bg_top_ = -1, bg_bottom_ = -1;
     std::vector<instance> scratch_[4];
+    std::unique_ptr<text_layer> text_; // made with the first frame that has overlays
     std::vector<std::vector<instance>> mesh_scratch_; // opaque instances per uploaded mesh
     std::vector<size_t> translucent_meshes_;           // scene::meshes indices with alpha < 1
     std::vector<vec3> rect_points_;

@@ -74,13 +74,13 @@ protected:
     }
     // Renders one scene and returns it as a BGR image with overlays, as the PNG writer would.
     cv::Mat draw(const scene & s, int w = W, int h = H, int msaa = 4) {
-        renderer r(ctx_.info(), {w, h, msaa});
+        renderer r(ctx_.caps(), egl_context::loader(), {w, h, msaa});
         r.draw(s);
         std::vector<uint8_t> rgba;
         r.read_rgba(rgba);
         const std::string path = out_dir() + "/tmp-" + ::testing::UnitTest::GetInstance()->current_test_info()->name() + ".png";
         frame_writer fw({frame_output::kind::png_file, path, 0, 0}, w, h);
-        fw.submit(std::move(rgba), s.texts);
+        fw.submit(std::move(rgba));
         fw.finish();
         cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
         fs::remove(path);
@@ -318,7 +318,7 @@ TEST_F(Render, OverlappingZonesDoNotDependOnSubmissionOrder) {
     std::swap(swapped.spheres[0], swapped.spheres[1]);
     for (int msaa : {1, 4})
         for (bool one_pass : {true, false}) {
-            renderer r(ctx_.info(), {96, 64, msaa, true, one_pass});
+            renderer r(ctx_.caps(), egl_context::loader(), {96, 64, msaa, true, one_pass});
             ASSERT_NE(r.transparency().find("weighted blended OIT"), std::string::npos) << r.transparency();
             std::vector<uint8_t> a, b;
             r.draw(s);
@@ -362,7 +362,7 @@ TEST_F(Render, OitCompositeMatchesTheWeightedBlendedFormula) {
     EXPECT_GT(std::max({std::fabs(oit[0] - over[0]), std::fabs(oit[1] - over[1]), std::fabs(oit[2] - over[2])}), 5.0f);
     constexpr int size = 65; // odd: the centre pixel's centre is on the camera axis
     auto centre = [&](const renderer_options & o) {
-        renderer r(ctx_.info(), o);
+        renderer r(ctx_.caps(), egl_context::loader(), o);
         r.draw(s);
         std::vector<uint8_t> rgba;
         r.read_rgba(rgba);
@@ -454,7 +454,7 @@ TEST_F(Render, Mp4RoundTrip) {
         scene_options so = small_options();
         so.width = w, so.height = h;
         const clip c = prepare_clip(r, "demo", so);
-        renderer rr(ctx_.info(), {w, h, 4});
+        renderer rr(ctx_.caps(), egl_context::loader(), {w, h, 4});
         const std::string path = out_dir() + "/round-trip-" + std::to_string(w) + ".mp4";
         fs::remove(path);
         {
@@ -464,7 +464,7 @@ TEST_F(Render, Mp4RoundTrip) {
                 rr.draw(s);
                 std::vector<uint8_t> rgba;
                 rr.read_rgba(rgba);
-                fw.submit(std::move(rgba), s.texts);
+                fw.submit(std::move(rgba));
             }
             EXPECT_FALSE(fs::exists(path)) << "the video must appear only when complete";
             fw.finish();

@@ -190,18 +190,19 @@ std::string message_of(auto && f) {
 
 } // namespace
 
-TEST_F(RendererTarget, CapsAndLoaderGiveTheSameRendererAsTheEglInfo) {
+TEST_F(RendererTarget, CapsQueriedFromTheContextGiveTheSameRendererAsTheEglCaps) {
     const gl_caps q = query_gl_caps(gl_);
     EXPECT_EQ(q.gles, ctx_.info().gles);
     EXPECT_EQ(q.major * 10 + q.minor >= 30, true) << q.version;
     EXPECT_EQ(q.renderer, ctx_.info().renderer);
     EXPECT_EQ(q.max_samples, ctx_.info().max_samples);
     const scene s = demo_scene(96, 64);
-    renderer from_info(ctx_.info(), {96, 64, 4});
-    from_info.draw(s);
+    // A window's context has no egl_context_info: its capabilities come from querying GL, as here.
+    renderer from_query(q, egl_context::loader(), {96, 64, 4});
+    from_query.draw(s);
     image a;
-    from_info.read_rgba(a);
-    EXPECT_EQ(a, standalone(s, 96, 64)) << "renderer(egl_context_info) and renderer(gl_caps, loader) differ";
+    from_query.read_rgba(a);
+    EXPECT_EQ(a, standalone(s, 96, 64)) << "renderer(query_gl_caps(gl)) and renderer(egl_context::caps()) differ";
 }
 
 TEST_F(RendererTarget, ResizeEqualsAFreshRenderer) {

@@ -1,7 +1,7 @@
 // Text overlays in GL (render/text-layer.h) against the CPU compositor (render/text.h) on the same flat
 // background: the same layout to the pixel, and differences only where a glyph's coverage is partial.
 #include "render/egl-context.h"
-#include "render/frame-writer.h"
+#include "render/renderer.h"
 #include "render/gl.h"
 #include "render/text-layer.h"
 #include "render/text.h"
@@ -239,32 +239,52 @@ TEST_P(TextLayer, AtlasGrowsAndKeepsEveryGlyph) {
 
 INSTANTIATE_TEST_SUITE_P(Api, TextLayer, ::testing::Values("gl", "gles"));
 
-TEST(FrameWriterText, FramesWithoutOverlaysLoadNoFont) {
-    // A font that cannot load: a frame that has its text already is written, one with overlays fails on it.
-    const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) / "mdmp-text-frame-writer";
-    std::filesystem::create_directories(dir);
-    const char * old = std::getenv("MDMP_FONT");
-    const std::string saved = old ? old : "";
-    setenv("MDMP_FONT", "/nonexistent/font.ttf", 1);
-    const std::vector<uint8_t> frame(8 * 4 * 4, 200);
-    {
-        frame_writer w({frame_output::kind::png_file, (dir / "plain.png").string()}, 8, 4);
-        w.submit(std::vector<uint8_t>(frame));
-        EXPECT_NO_THROW(w.finish());
-        EXPECT_EQ(w.frames_written(), 1);
-        EXPECT_TRUE(std::filesystem::exists(dir / "plain.png"));
-    }
+TEST(RendererText, FramesWithoutOverlaysLoadNoFont) {
+    // A font that cannot load: a frame without overlays is drawn, one with overlays fails naming the font.
+    egl_context ctx = egl_context::create({});
+    renderer_options o;
+    o.width = 64;
+    o.height = 32;
+    o.msaa = 1;
+    o.font_path = "/nonexistent/font.ttf";
+    renderer r(ctx.caps(), egl_context::loader(), o);
+    scene s;
+    EXPECT_NO_THROW(r.draw(s));
+    s.texts.push_back(text_overlay{"x"});
     std::string error;
     try {
-        frame_writer w({frame_output::kind::png_file, (dir / "text.png").string()}, 8, 4);
-        w.submit(std::vector<uint8_t>(frame), {text_overlay{"x"}});
-        w.finish();
+        r.draw(s);
     } catch (const std::exception & e) {
         error = e.what();
     }
-    if (old) setenv("MDMP_FONT", saved.c_str(), 1); else unsetenv("MDMP_FONT");
     EXPECT_NE(error.find("/nonexistent/font.ttf"), std::string::npos) << "error: " << error;
-    EXPECT_FALSE(std::filesystem::exists(dir / "text.png"));
+}
+
+TEST(RendererText, OverlaysAreInTheReadBackFrame) {
+    // The renderer draws the overlays itself: the read-back frame equals the CPU compositor's result on the
+    // same frame drawn without them, up to the blend rounding.
+    egl_context ctx = egl_context::create({});
+    renderer r(ctx.caps(), egl_context::loader(), {W, H, 4});
+    scene s;
+    s.background_top = s.background_bottom = background;
+    std::vector<uint8_t> plain, with_text;
+    r.draw(s);
+    r.read_rgba(plain);
+    s.texts = sample_overlays();
+    r.draw(s);
+    r.read_rgba(with_text);
+    cv::Mat bgr;
+    cv::cvtColor(cv::Mat(H, W, CV_8UC4, plain.data()), bgr, cv::COLOR_RGBA2BGR);
+    text_renderer cpu{default_font_path()};
+    cpu.draw(bgr, s.texts);
+    cv::Mat gl_bgr, d;
+    cv::cvtColor(cv::Mat(H, W, CV_8UC4, with_text.data()), gl_bgr, cv::COLOR_RGBA2BGR);
+    cv::absdiff(gl_bgr, bgr, d);
+    double lo = 0, hi = 0;
+    cv::minMaxLoc(d.reshape(1), &lo, &hi);
+    EXPECT_LE(hi, tolerance) << "GL text in the renderer differs from the CPU compositor by " << hi << " levels";
+    EXPECT_GT(cv::countNonZero(cv::Mat(cv::abs(gl_bgr - cv::Mat(H, W, CV_8UC3, cv::Scalar(gl_bgr.at<cv::Vec3b>(H / 2, W / 2))))).reshape(1)), 1000)
+        << "no text in the frame";
 }
 
 } // namespace
