@@ -14,6 +14,7 @@ option(MDMP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(MDMP_BUILD_TESTS "Build the test suite" ON)
 option(MDMP_BUILD_BENCH "Build the benchmarks" ON)
 option(MDMP_BUILD_RENDER "Build the headless renderer (needs EGL, OpenCV, FreeType)" ON)
+option(MDMP_BUILD_VIEWER "Build the desktop viewer, mdmp view (needs GLFW and Dear ImGui)" ON)
 
 add_compile_options(-Wall -Wextra)
 if(MDMP_NATIVE)
@@ -34,6 +35,9 @@ find_package(ZLIB REQUIRED)
 add_subdirectory(engine)
 if(MDMP_BUILD_RENDER AND EXISTS ${PROJECT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
+endif()
+if(MDMP_BUILD_VIEWER AND TARGET mdmp_render AND EXISTS ${PROJECT_SOURCE_DIR}/viewer/CMakeLists.txt)
+  add_subdirectory(viewer)
 endif()
 add_subdirectory(app)
 
