@@ -51,6 +51,9 @@ struct camera_state {
     float fov_y_deg = 40;
     bool follow_root = false;             // the target follows the (smoothed) root of the highlighted skeleton
     bool framed = false;                  // auto-framed once for the loaded clip (no jump on later updates)
+    float scene_radius_m = 1;             // the clip's bounding radius, for near/far (set by framing)
+    camera_preset preset = camera_preset::three_quarter; // the last preset applied (or asked for by reframe)
+    bool reframe = false;                 // apply `preset` at the next update_camera (scripts, keys without a clip)
 };
 
 struct predict_state {
@@ -82,6 +85,7 @@ struct inspect_state {
 struct viewer_state {
     std::string results_path;             // what was opened ("" : a prediction made in this session)
     std::optional<prediction_results> results;
+    std::optional<prediction_results> live; // the running prediction's latest x̂0 (shown instead of results while set)
     timeline_state timeline;
     layer_state layers;
     camera_state camera;
