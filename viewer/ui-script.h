@@ -62,6 +62,9 @@ public:
 
 private:
     bool run(const script_action & a, viewer_state & s, script_host & host); // false: still waiting
+    bool wait_predict(const script_action & a, viewer_state & s, script_host & host);
+    void set_denoise(viewer_state & s, int step);
+    void check_expect(const script_action & a, const viewer_state & s);
     bool fail(const script_action & a, const std::string & why);
 
     ui_script script_;
