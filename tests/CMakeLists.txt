@@ -2,28 +2,36 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(mdmp_tests
-  test-npy.cpp
-  test-safetensors.cpp
-  test-model-load.cpp
-  test-schedule.cpp
-  test-noise.cpp
-  test-gemm.cpp
-  test-forward.cpp
-  test-sampler.cpp
-  test-fullsize.cpp
-  test-npz.cpp
-  test-uncertainty.cpp
-  test-engine-thread.cpp
-  test-prediction.cpp
-  test-pipeline.cpp
-  test-cli.cpp
-  test-option-table.cpp
-  test-humanml-features.cpp
-  test-bvh.cpp
-  test-joint-rotations.cpp
-  test-dataset.cpp
-  test-text-encoder.cpp
-  test-shipped-model.cpp
+  # One file per module, in the folders of the source tree (engine/<folder>/<module> -> engine/<folder>/test-<module>.cpp).
+  engine/core/test-atomic-file.cpp
+  engine/core/test-option-table.cpp
+  engine/core/test-sha256.cpp
+  engine/core/test-thread-pool.cpp
+  engine/formats/test-npy.cpp
+  engine/formats/test-npz.cpp
+  engine/formats/test-safetensors.cpp
+  engine/network/test-forward.cpp
+  engine/network/test-gemm.cpp
+  engine/network/test-kernels.cpp
+  engine/network/test-model.cpp
+  engine/diffusion/test-fullsize.cpp
+  engine/diffusion/test-noise.cpp
+  engine/diffusion/test-sampler.cpp
+  engine/diffusion/test-schedule.cpp
+  engine/motion/test-bvh.cpp
+  engine/motion/test-humanml.cpp
+  engine/motion/test-humanml-features.cpp
+  engine/motion/test-joint-rotations.cpp
+  engine/prediction/test-engine-thread.cpp
+  engine/prediction/test-metrics.cpp
+  engine/prediction/test-pipeline.cpp
+  engine/prediction/test-prediction.cpp
+  engine/prediction/test-results.cpp
+  engine/prediction/test-shipped-model.cpp
+  engine/prediction/test-text-encoder.cpp
+  engine/prediction/test-uncertainty.cpp
+  app/test-cli.cpp
+  support/test-dataset.cpp
   support/dataset.cpp
   support/demo-clip.cpp
 )
@@ -56,6 +64,8 @@ endforeach()
 
 # The include rules of the architecture (app -> render -> engine; engine folders one way).
 add_test(NAME layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-layering.sh ${PROJECT_SOURCE_DIR})
+# Tests mirror the source tree (FOLDER/test-MODULE.cpp) and every test file is compiled.
+add_test(NAME test_layout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-test-layout.sh ${PROJECT_SOURCE_DIR})
 
 # C++-written results read back by the Python reader (numpy, no pickles).
 add_test(NAME results_cross_check

@@ -1,6 +1,6 @@
 #include "engine/motion/humanml-features.h"
 #include "engine/motion/humanml.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <cmath>
 

@@ -3,7 +3,7 @@
 #include "engine/motion/bvh.h"
 #include "engine/motion/joint-rotations.h"
 #include "engine/motion/retarget.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <cmath>
 #include <filesystem>

@@ -1,8 +1,6 @@
 #include "engine/motion/humanml.h"
-#include "engine/prediction/metrics.h"
-#include "engine/core/sha256.h"
 #include "engine/prediction/uncertainty.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 using namespace mdmp;
 using namespace mdmp::test;
@@ -54,22 +52,4 @@ TEST(Uncertainty, DenoisingSnapshotsAndPredictedVariance) {
     std::vector<float> lv(263, std::log(0.5f)), sd(263, 2.0f);
     auto pv = predicted_variance_per_joint(lv, 1, 1, sd);
     EXPECT_NEAR(pv[3], 12 * 0.5 * 4.0, 1e-4); // exp(log σ²)·std², 12 features per joint
-}
-
-TEST(Metrics, MpjpeByHorizonCountsOnlyExistingFrames) {
-    const int R = 2, N = 196, G = 150, J = 22, P = 50;
-    std::vector<float> pred(size_t(R) * N * J * 3, 0.0f), gt(size_t(G) * J * 3, 0.0f);
-    for (size_t i = 0; i < pred.size(); i += 3) pred[i] = 0.1f; // 0.1 m off in x everywhere
-    horizon_errors e = mpjpe_by_horizon(pred, R, N, gt, G, P, 20.0f);
-    // Frames 60, 70, …, 140 exist in G = 150 → horizons 0.5 … 4.5 s.
-    ASSERT_EQ(e.mpjpe_mm.size(), 9u);
-    EXPECT_FLOAT_EQ(e.horizons_s.front(), 0.5f);
-    EXPECT_FLOAT_EQ(e.horizons_s.back(), 4.5f);
-    for (float m : e.mpjpe_mm) EXPECT_NEAR(m, 100.0f, 1e-3);
-}
-
-TEST(Sha256, KnownVectors) {
-    EXPECT_EQ(sha256_hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
-    EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-    EXPECT_EQ(sha256_hex(std::string(1000, 'a')), "41edece42d63e8d9bf515a9ba6932e1c20cbc9f5a5d134645adb5db1b9737ea3");
 }

@@ -1,7 +1,7 @@
 #include "engine/prediction/engine-thread.h"
 #include "engine/core/error.h"
 #include "engine/motion/humanml.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <chrono>
 #include <thread>

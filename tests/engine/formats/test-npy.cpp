@@ -1,5 +1,5 @@
 #include "engine/formats/npy.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 using namespace mdmp;
 using namespace mdmp::test;

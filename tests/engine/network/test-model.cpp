@@ -1,6 +1,6 @@
 #include "engine/core/error.h"
 #include "engine/network/model.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <cstring>
 

@@ -2,7 +2,7 @@
 #include "engine/motion/humanml-features.h"
 #include "engine/motion/humanml.h"
 #include "engine/formats/npy.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 using namespace mdmp;
 using namespace mdmp::test;

@@ -3,7 +3,7 @@
 #include "engine/motion/humanml-features.h"
 #include "engine/motion/humanml.h"
 #include "engine/motion/retarget.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <cmath>
 

@@ -1,7 +1,7 @@
 // Full-size parity (263 features, 196 frames, latent 512, 8 layers, 4 heads), against goldens that
 // tests/fullsize-generate.sh makes with PyTorch at test time (CTest fixture "fullsize").
 #include "engine/diffusion/sampler.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 using namespace mdmp;
 using namespace mdmp::test;

@@ -4,7 +4,7 @@
 #include "engine/diffusion/sampler.h"
 #include "engine/core/sha256.h"
 #include "engine/prediction/text-encoder.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 using namespace mdmp;
 using namespace mdmp::test;

@@ -2,7 +2,7 @@
 // that must give one clear line, a non-zero exit and no output file.
 #include "engine/formats/npy.h"
 #include "engine/prediction/results.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <algorithm>
 #include <sstream>

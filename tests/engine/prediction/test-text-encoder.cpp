@@ -1,5 +1,5 @@
 #include "engine/prediction/text-encoder.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <nlohmann/json.hpp>
 

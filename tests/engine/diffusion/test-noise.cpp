@@ -1,5 +1,5 @@
 #include "engine/diffusion/noise.h"
-#include "test-util.h"
+#include "tests/test-util.h"
 
 #include <numeric>
 
