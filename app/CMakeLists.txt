@@ -10,3 +10,10 @@ if(TARGET mdmp_render)
   target_link_libraries(mdmp PRIVATE mdmp_render)
   target_compile_definitions(mdmp PRIVATE MDMP_HAVE_RENDER=1)
 endif()
+
+# The viewer's command (mdmp view) when the viewer is built.
+if(TARGET mdmp_viewer)
+  target_sources(mdmp PRIVATE view-command.cpp)
+  target_link_libraries(mdmp PRIVATE mdmp_viewer)
+  target_compile_definitions(mdmp PRIVATE MDMP_HAVE_VIEWER=1)
+endif()

@@ -47,6 +47,9 @@ const command commands[] = {
     {"render", "render a results file to PNG frames, an MP4, a still or a strip (headless)", ::cmd_render, render::render_job_options},
 #endif
     {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict, predict_options},
+#ifdef MDMP_HAVE_VIEWER
+    {"view", "open the viewer window (timeline, layers, zones, live prediction); headless without a display", cmd_view, view_options},
+#endif
     {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample, sample_options},
     {"help", "list the commands, or 'mdmp help COMMAND' for one command's options", cmd_help, help_options},
 };
