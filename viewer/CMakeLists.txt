@@ -33,7 +33,8 @@ target_link_libraries(mdmp_viewer PUBLIC mdmp_viewer_core PkgConfig::GLFW3 PkgCo
 set_source_files_properties(${MDMP_IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${MDMP_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp
   PROPERTIES COMPILE_OPTIONS "-w")
 
-# Until tests/CMakeLists.txt adds tests/viewer itself.
+# Until tests/CMakeLists.txt adds tests/viewer itself (the root enables testing only after this folder).
 if(MDMP_BUILD_TESTS)
+  enable_testing()
   add_subdirectory(${PROJECT_SOURCE_DIR}/tests/viewer ${CMAKE_BINARY_DIR}/tests-viewer)
 endif()

@@ -1,7 +1,7 @@
 // `mdmp view --ui-script FILE`: a JSON array of actions for tests and demos, checked whole before the first
 // one runs (errors name the JSON pointer: "s.json: /3/frame: must be an integer"), then run one action per
 // UI frame (waits hold the script on a frame). Each element is a string ("play") or a one-key object:
-//   {"open": PATH} {"frame": N} "play" "pause" {"speed": S} {"step": 1|-1}
+//   {"open": PATH} {"frame": N} (pauses) "play" "pause" {"speed": S} {"step": 1|-1}
 //   {"toggle": "gt|reps|zones|trails|floor|text|ui"} {"reps": "mean"|"all"|N} {"zones": INDEX|NAME}
 //   {"zone_scale": K} {"camera": "front|side|top|three-quarter"}
 //   {"predict": {"text", "reps", "seed", "guidance", "model", "input"}}  (all optional)
