@@ -1,0 +1,118 @@
+// Clip and scene building (render/build-scene.h): the automatic camera keeps every joint in the image,
+// strips fill it and run left to right, bad results give one-line errors naming the file and the field.
+#include "render/math.h"
+#include "tests/render/render-test-util.h"
+
+#include <cmath>
+#include <utility>
+
+using namespace mdmp;
+using namespace mdmp::render;
+using namespace mdmp::render::test;
+
+TEST(RenderScene, AutoFrameKeepsEveryJointInside) {
+    demo_clip_options o;
+    o.frames = 60;
+    o.reps = 5;
+    o.prefix_frames = 10;
+    o.bvh_path = "";
+    o.drift_m = 2.5f; // predictions wander far
+    const prediction_results r = make_demo_results(o);
+    for (camera_mode m : {camera_mode::front, camera_mode::side, camera_mode::top, camera_mode::three_quarter, camera_mode::follow, camera_mode::orbit}) {
+        for (auto [w, h] : {std::pair{1280, 720}, std::pair{90, 160}}) {
+            scene_options so;
+            so.width = w, so.height = h, so.camera = m;
+            const clip c = prepare_clip(r, "demo", so);
+            for (int f = 0; f < c.frames; f += 3) {
+                const scene s = frame_scene(c, so, f);
+                const mat4 vp = view_projection(s.camera, float(w) / float(h));
+                auto inside = [&](vec3 p) {
+                    float x = 0, y = 0;
+                    return project(vp, p, w, h, x, y) && x >= 0 && x <= float(w) && y >= 0 && y <= float(h);
+                };
+                for (int k = 0; k < r.reps; ++k)
+                    for (int j = 0; j < 22; ++j) {
+                        const float * p = &r.pred_xyz[((size_t(k) * 60 + size_t(f)) * 22 + size_t(j)) * 3];
+                        ASSERT_TRUE(inside({p[0], p[1], p[2]})) << name_of(m) << " " << w << "x" << h << " frame " << f << " rep " << k << " joint " << j;
+                    }
+                for (int j = 0; j < 22; ++j) {
+                    const float * p = &r.gt_xyz[(size_t(f) * 22 + size_t(j)) * 3];
+                    ASSERT_TRUE(inside({p[0], p[1], p[2]})) << name_of(m) << " GT frame " << f << " joint " << j;
+                }
+            }
+        }
+    }
+}
+
+TEST(RenderScene, StripFillsTheImageAndRunsLeftToRight) {
+    demo_clip_options o;
+    o.frames = 60;
+    o.reps = 3;
+    o.prefix_frames = 10;
+    o.bvh_path = "";
+    const prediction_results r = make_demo_results(o);
+    for (camera_mode m : {camera_mode::side, camera_mode::three_quarter, camera_mode::front}) {
+        for (auto [w, h] : {std::pair{1600, 500}, std::pair{400, 400}}) {
+            scene_options so;
+            so.width = w, so.height = h, so.camera = m;
+            so.text = false; // with text the camera steps back to leave room for it
+            const clip c = prepare_clip(r, "demo", so);
+            const scene s = strip_scene(c, so, 6);
+            const mat4 vp = view_projection(s.camera, float(w) / float(h));
+            float lo_x = 1e9f, hi_x = -1e9f, lo_y = 1e9f, hi_y = -1e9f;
+            for (const skeleton_draw & k : s.skeletons)
+                for (const vec3 & p : k.joints) {
+                    float x = 0, y = 0;
+                    ASSERT_TRUE(project(vp, p, w, h, x, y)) << name_of(m);
+                    ASSERT_TRUE(x >= 0 && x <= float(w) && y >= 0 && y <= float(h)) << name_of(m) << " " << w << "x" << h << ": a joint is outside";
+                    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x), lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+                }
+            // Tight: the keyframes span most of the image in at least one direction.
+            EXPECT_GT(std::max((hi_x - lo_x) / float(w), (hi_y - lo_y) / float(h)), 0.6f) << name_of(m) << " " << w << "x" << h;
+            if (m == camera_mode::side) {
+                float x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+                project(vp, s.skeletons.front().joints[0], w, h, x0, y0);
+                project(vp, s.skeletons.back().joints[0], w, h, x1, y1);
+                EXPECT_LT(x0, x1) << "side strips read left to right in time";
+            }
+        }
+    }
+}
+
+TEST(RenderErrors, BadInputGivesOneLineErrors) {
+    auto message = [](auto && f) {
+        try {
+            f();
+        } catch (const mdmp::error & e) {
+            return std::string(e.what());
+        }
+        return std::string("(no error)");
+    };
+    const scene_options so;
+    prediction_results nan = small_results(6, 2, 2);
+    nan.pred_xyz[(1 * 6 + 3) * 22 * 3 + 15 * 3 + 1] = std::nanf("");
+    std::string m = message([&] { prepare_clip(nan, "nan.npz", so); });
+    EXPECT_NE(m.find("nan.npz: array 'pred_xyz' has NaN or Inf (repetition 1, frame 3, joint 15)"), std::string::npos) << m;
+    prediction_results gnan = small_results(6, 2, 2);
+    gnan.gt_xyz[5] = INFINITY;
+    m = message([&] { prepare_clip(gnan, "g.npz", so); });
+    EXPECT_NE(m.find("g.npz: array 'gt_xyz' has NaN or Inf (frame 0, joint 1)"), std::string::npos) << m;
+    prediction_results empty = small_results(6, 2, 2);
+    empty.frames = 0;
+    empty.pred_xyz.clear();
+    m = message([&] { prepare_clip(empty, "e.npz", so); });
+    EXPECT_NE(m.find("e.npz: the clip has zero length"), std::string::npos) << m;
+    prediction_results missing = small_results(6, 2, 2);
+    missing.unc_predicted_variance.clear();
+    scene_options pv;
+    pv.zones = zone_stat::predicted_variance;
+    m = message([&] { prepare_clip(missing, "m.npz", pv); });
+    EXPECT_NE(m.find("m.npz: --zones predicted_variance needs the array 'unc_predicted_variance', which the file lacks"), std::string::npos) << m;
+    scene_options rep;
+    rep.rep = 5;
+    m = message([&] { prepare_clip(small_results(6, 2, 2), "r.npz", rep); });
+    EXPECT_NE(m.find("--rep 5"), std::string::npos) << m;
+    m = message([] { parse_camera_mode("fish-eye"); });
+    EXPECT_NE(m.find("known cameras: front, side"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+}
