@@ -56,8 +56,8 @@ void predict_panel(viewer_state & s, panel_actions & out) {
     ImGui::InputTextWithHint("input", "the loaded clip", &p.input_path);
     ImGui::InputInt("prefix start", &p.prefix_start);
     p.prefix_start = std::max(0, p.prefix_start);
-    ImGui::SameLine();
-    if (ImGui::SmallButton("now")) p.prefix_start = s.timeline.frame;
+    help_marker("First observed frame on the input's timeline (the loaded clip's ground truth when no input is given).");
+    if (ImGui::SmallButton("prefix from the timeline frame")) p.prefix_start = s.timeline.frame;
     ImGui::InputTextWithHint("text", "a text prompt", &p.text);
     bool own = p.guidance >= 0;
     if (ImGui::Checkbox("##g", &own)) p.guidance = own ? 2.5f : -1;
@@ -228,6 +228,7 @@ void sidebar(viewer_state & s, panel_edits & e, const panel_context & c, float h
     ImGui::SetNextWindowPos({0, 0}, ImGuiCond_FirstUseEver);
     ImGui::SetNextWindowSize({sidebar_width, height - timeline_height}, ImGuiCond_FirstUseEver);
     ImGui::Begin("MDMP Studio", nullptr, ImGuiWindowFlags_NoCollapse);
+    ImGui::PushItemWidth(-112); // room for the labels on the right
     files_panel(s, e, out);
     predict_panel(s, out);
     layers_panel(s);
@@ -235,6 +236,7 @@ void sidebar(viewer_state & s, panel_edits & e, const panel_context & c, float h
     inspect_panel(s, c);
     denoise_panel(s);
     export_panel(s, e, c, out);
+    ImGui::PopItemWidth();
     ImGui::End();
 }
 

@@ -41,7 +41,8 @@ bool initial_state(const viewer_options & o, viewer_state & s) {
 }
 
 // Without a window: the prediction (when asked for) runs to the end here, then the view goes to a folder.
-int run_offline(const viewer_options & o, viewer_state & s, bool predict) {
+// why: the window's failure ("no display: glfwInit failed: ..."), appended to the one line printed.
+int run_offline(const viewer_options & o, viewer_state & s, bool predict, const std::string & why) {
     if (predict) {
         std::fprintf(stderr, "predicting %s ...\n", s.predict.input_path.c_str());
         predict_session ps;
@@ -56,7 +57,8 @@ int run_offline(const viewer_options & o, viewer_state & s, bool predict) {
     if (o.width > 0) oo.width = o.width & ~1;
     if (o.height > 0) oo.height = o.height & ~1;
     const offline_result r = render_offline(s, o.out_dir, oo);
-    std::printf("%s\n", r.message.c_str());
+    const std::string reason = why.rfind("no display: ", 0) == 0 ? why.substr(12) : why;
+    std::printf("%s%s%s%s\n", r.message.c_str(), reason.empty() ? "" : " (", reason.c_str(), reason.empty() ? "" : ")");
     return exit_success;
 }
 
@@ -70,13 +72,12 @@ int run_viewer(const viewer_options & o) {
     s.recent_files = settings.recent_files;
     const bool predict = initial_state(o, s);
     if (!o.input.empty()) add_recent(s.recent_files, o.input);
-    if (o.headless) return run_offline(o, s, predict);
+    if (o.headless) return run_offline(o, s, predict, "");
     std::unique_ptr<viewer_app> app;
     try {
         app = std::make_unique<viewer_app>(o, s, settings, std::move(script));
     } catch (const no_display_error & e) {
-        std::fprintf(stderr, "%s; rendering the view headlessly into %s\n", e.what(), o.out_dir.c_str());
-        return run_offline(o, s, predict);
+        return run_offline(o, s, predict, e.what());
     }
     const int rc = app->run(predict);
     return rc == 0 ? exit_success : exit_failure;

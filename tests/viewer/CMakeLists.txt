@@ -14,3 +14,9 @@ target_link_libraries(mdmp_viewer_tests PRIVATE mdmp_viewer_core GTest::gtest GT
 target_compile_definitions(mdmp_viewer_tests PRIVATE
   MDMP_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
 gtest_discover_tests(mdmp_viewer_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LP_NUM_THREADS=1")
+
+# mdmp view in a window under Xvfb (skipped, exit 77, without Xvfb); the mdmp target is defined later (app/).
+if(TARGET mdmp_viewer)
+  add_test(NAME ViewerWindow COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test-view-window.sh $<TARGET_FILE:mdmp> ${PROJECT_SOURCE_DIR}/tests/fixtures)
+  set_tests_properties(ViewerWindow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=1")
+endif()
