@@ -29,6 +29,7 @@ add_library(mdmp_render STATIC
   gl-state.cpp
   renderer.cpp
   renderer-resources.cpp
+  shaders.cpp
   text.cpp
   text-layer.cpp
   frame-writer.cpp

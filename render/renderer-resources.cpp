@@ -104,63 +104,26 @@ void renderer::make_builtin_meshes() {
 }
 
 void renderer::make_programs(bool gles) {
-    const std::string prefix = gles ? "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;\n" : "#version 330 core\n";
-    auto compile = [&](const char * name, GLenum type) {
-        const char * body = shader_source(name);
-        if (!body) fail("shader %s is not embedded", name);
-        const std::string src = prefix + "#line 1\n" + body;
-        gl_shader sh(&gl_, gl_.CreateShader(type));
-        const char * p = src.c_str();
-        gl_.ShaderSource(sh.id(), 1, &p, nullptr);
-        gl_.CompileShader(sh.id());
-        GLint ok = 0;
-        gl_.GetShaderiv(sh.id(), GL_COMPILE_STATUS, &ok);
-        if (!ok) {
-            char log[2048] = {};
-            gl_.GetShaderInfoLog(sh.id(), sizeof log, nullptr, log);
-            for (char & c : log) if (c == '\n') c = ' ';
-            fail("shaders/%s: compile failed: %s", name, log);
-        }
-        return sh;
-    };
-    auto link = [&](const char * vs_name, const char * fs_name, std::initializer_list<const char *> attribs) {
-        gl_shader vs = compile(vs_name, GL_VERTEX_SHADER), fs = compile(fs_name, GL_FRAGMENT_SHADER);
-        gl_program p(&gl_, gl_.CreateProgram());
-        gl_.AttachShader(p.id(), vs.id());
-        gl_.AttachShader(p.id(), fs.id());
-        GLuint loc = 0;
-        for (const char * a : attribs) gl_.BindAttribLocation(p.id(), loc++, a);
-        gl_.LinkProgram(p.id());
-        GLint ok = 0;
-        gl_.GetProgramiv(p.id(), GL_LINK_STATUS, &ok);
-        if (!ok) {
-            char log[2048] = {};
-            gl_.GetProgramInfoLog(p.id(), sizeof log, nullptr, log);
-            for (char & c : log) if (c == '\n') c = ' ';
-            fail("shaders/%s + %s: link failed: %s", vs_name, fs_name, log);
-        }
-        return p;
-    };
     auto uniform = [&](const gl_program & p, const char * name, const char * prog) {
         const GLint l = gl_.GetUniformLocation(p.id(), name);
         if (l < 0) fail("shaders/%s: uniform %s is missing (declared in the interface, unused by the GLSL?)", prog, name);
         return l;
     };
-    mesh_prog_ = link("mesh.vert", "mesh.frag", {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"});
+    mesh_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"});
     mesh_u_ = {uniform(mesh_prog_, "u_view_proj", "mesh.vert"), uniform(mesh_prog_, "u_eye", "mesh.frag"),
                uniform(mesh_prog_, "u_light_dir", "mesh.frag"), uniform(mesh_prog_, "u_translucent", "mesh.frag"),
                uniform(mesh_prog_, "u_oit", "mesh.frag")};
-    floor_prog_ = link("floor.vert", "floor.frag", {"a_position"});
+    floor_prog_ = make_program(gl_, gles, "floor.vert", "floor.frag", {"a_position"});
     floor_u_ = {uniform(floor_prog_, "u_view_proj", "floor.vert"), uniform(floor_prog_, "u_floor", "floor.vert"),
                 uniform(floor_prog_, "u_cell", "floor.frag"),      uniform(floor_prog_, "u_color_a", "floor.frag"),
                 uniform(floor_prog_, "u_color_b", "floor.frag"),   uniform(floor_prog_, "u_background", "floor.frag")};
-    shadow_prog_ = link("floor.vert", "shadow.frag", {"a_position"});
+    shadow_prog_ = make_program(gl_, gles, "floor.vert", "shadow.frag", {"a_position"});
     shadow_u_ = {uniform(shadow_prog_, "u_view_proj", "floor.vert"), uniform(shadow_prog_, "u_floor", "floor.vert"),
                  uniform(shadow_prog_, "u_shadows", "shadow.frag"), uniform(shadow_prog_, "u_n_shadows", "shadow.frag")};
-    background_prog_ = link("background.vert", "background.frag", {});
+    background_prog_ = make_program(gl_, gles, "background.vert", "background.frag", {});
     bg_top_ = uniform(background_prog_, "u_top", "background.frag");
     bg_bottom_ = uniform(background_prog_, "u_bottom", "background.frag");
-    composite_prog_ = link("background.vert", "oit-composite.frag", {});
+    composite_prog_ = make_program(gl_, gles, "background.vert", "oit-composite.frag", {});
     composite_accum_ = uniform(composite_prog_, "u_accum", "oit-composite.frag");
     composite_reveal_ = uniform(composite_prog_, "u_reveal", "oit-composite.frag");
 }

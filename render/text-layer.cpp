@@ -12,25 +12,6 @@ namespace {
 constexpr int atlas_width_px = 1024, atlas_first_height_px = 256;
 constexpr int floats_per_vertex = 8, vertices_per_quad = 6;
 
-gl_shader compile(const gl_api & gl, const std::string & prefix, const char * name, GLenum type) {
-    const char * body = shader_source(name);
-    if (!body) fail("shader %s is not embedded", name);
-    const std::string src = prefix + "#line 1\n" + body;
-    gl_shader sh(&gl, gl.CreateShader(type));
-    const char * p = src.c_str();
-    gl.ShaderSource(sh.id(), 1, &p, nullptr);
-    gl.CompileShader(sh.id());
-    GLint ok = 0;
-    gl.GetShaderiv(sh.id(), GL_COMPILE_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {};
-        gl.GetShaderInfoLog(sh.id(), sizeof log, nullptr, log);
-        for (char & c : log) if (c == '\n') c = ' ';
-        fail("shaders/%s: compile failed: %s", name, log);
-    }
-    return sh;
-}
-
 GLint uniform(const gl_api & gl, const gl_program & p, const char * name) {
     const GLint l = gl.GetUniformLocation(p.id(), name);
     if (l < 0) fail("shaders/text.vert + text.frag: uniform %s is missing", name);
@@ -40,23 +21,7 @@ GLint uniform(const gl_api & gl, const gl_program & p, const char * name) {
 } // namespace
 
 text_layer::text_layer(const gl_api & gl, bool gles, const std::string & font_path) : gl_(gl), glyphs_(font_path) {
-    const std::string prefix = gles ? "#version 300 es\nprecision highp float;\nprecision highp int;\nprecision highp sampler2D;\n" : "#version 330 core\n";
-    gl_shader vs = compile(gl_, prefix, "text.vert", GL_VERTEX_SHADER), fs = compile(gl_, prefix, "text.frag", GL_FRAGMENT_SHADER);
-    program_ = gl_program(&gl_, gl_.CreateProgram());
-    gl_.AttachShader(program_.id(), vs.id());
-    gl_.AttachShader(program_.id(), fs.id());
-    gl_.BindAttribLocation(program_.id(), 0, "a_pos");
-    gl_.BindAttribLocation(program_.id(), 1, "a_uv");
-    gl_.BindAttribLocation(program_.id(), 2, "a_color");
-    gl_.LinkProgram(program_.id());
-    GLint ok = 0;
-    gl_.GetProgramiv(program_.id(), GL_LINK_STATUS, &ok);
-    if (!ok) {
-        char log[2048] = {};
-        gl_.GetProgramInfoLog(program_.id(), sizeof log, nullptr, log);
-        for (char & c : log) if (c == '\n') c = ' ';
-        fail("shaders/text.vert + text.frag: link failed: %s", log);
-    }
+    program_ = make_program(gl_, gles, "text.vert", "text.frag", {"a_pos", "a_uv", "a_color"});
     u_view_ = uniform(gl_, program_, "u_view");
     u_atlas_ = uniform(gl_, program_, "u_atlas");
 
