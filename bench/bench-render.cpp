@@ -6,6 +6,8 @@
 //   mdmp_bench_render --write-results clip.npz     # the same clip as a results file (for the baseline)
 //   mdmp_bench_render --target 1                    # also: draw(scene, target) into a caller's framebuffer
 #include "engine/core/error.h"
+#include "engine/core/frame-rate.h"
+#include "engine/core/option-table.h"
 #include "render/build-scene.h"
 #include "tests/support/demo-clip.h"
 #include "render/egl-context.h"
@@ -17,6 +19,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <unistd.h>
 
@@ -24,6 +27,12 @@ using namespace mdmp;
 using namespace mdmp::render;
 
 namespace {
+
+int int_arg(const std::string & name, const std::string & text) {
+    const auto n = to_integer(text);
+    if (!n || *n < std::numeric_limits<int>::min() || *n > std::numeric_limits<int>::max()) fail("%s: '%s' is not an integer", name.c_str(), text.c_str());
+    return int(*n);
+}
 
 double cpu_seconds() {
     timespec t{};
@@ -42,11 +51,11 @@ int main(int argc, char ** argv) {
         std::string dir = "/tmp/mdmp-bench-render-" + std::to_string(getpid()), write_results_to;
         for (int i = 1; i + 1 < argc; i += 2) {
             const std::string k = argv[i], v = argv[i + 1];
-            if (k == "--frames") dc.frames = std::atoi(v.c_str());
-            else if (k == "--reps") dc.reps = std::atoi(v.c_str());
-            else if (k == "--width") ro.width = std::atoi(v.c_str());
-            else if (k == "--height") ro.height = std::atoi(v.c_str());
-            else if (k == "--msaa") ro.msaa = std::atoi(v.c_str());
+            if (k == "--frames") dc.frames = int_arg(k, v);
+            else if (k == "--reps") dc.reps = int_arg(k, v);
+            else if (k == "--width") ro.width = int_arg(k, v);
+            else if (k == "--height") ro.height = int_arg(k, v);
+            else if (k == "--msaa") ro.msaa = int_arg(k, v);
             else if (k == "--dir") dir = v;
             else if (k == "--write-results") write_results_to = v;
             else if (k == "--floor") no_floor = v == "0";
@@ -116,9 +125,9 @@ int main(int argc, char ** argv) {
                         1000 * (cpu_seconds() - c0) / c.frames);
             gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
         }
-        frame_output png{frame_output::kind::png_sequence, dir + "/png", 20, 0, 2};
+        frame_output png{frame_output::kind::png_sequence, dir + "/png", float(default_fps), 0, 2};
         run("to PNG sequence", &png);
-        frame_output mp4{frame_output::kind::video, dir + "/clip.mp4", 20, 0};
+        frame_output mp4{frame_output::kind::video, dir + "/clip.mp4", float(default_fps), 0};
         run("to MP4 (H.264)", &mp4);
         std::filesystem::remove_all(dir);
         return 0;

@@ -1,6 +1,7 @@
 #include "render/egl-context.h"
 
 #include "engine/core/error.h"
+#include "engine/core/option-table.h"
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>
@@ -10,6 +11,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -111,15 +113,17 @@ std::string egl_context::describe() const {
                         info_.platform.c_str(), info_.software ? " [software renderer]" : "");
 }
 
-egl_context egl_context::create(const egl_options & opt_in) {
+namespace {
+
+// The options with the environment filled in ($MDMP_EGL_PLATFORM, $MDMP_EGL_DEVICE, $MDMP_GL_API), checked.
+egl_options resolved(const egl_options & opt_in) {
     egl_options opt = opt_in;
     if (opt.platform.empty()) opt.platform = env("MDMP_EGL_PLATFORM");
     if (opt.device < 0 && !env("MDMP_EGL_DEVICE").empty()) {
-        char * end = nullptr;
         const std::string v = env("MDMP_EGL_DEVICE");
-        const long d = std::strtol(v.c_str(), &end, 10);
-        if (*end != '\0' || d < 0) fail("MDMP_EGL_DEVICE='%s': expected a device index (0, 1, ...)", v.c_str());
-        opt.device = int(d);
+        const auto d = to_integer(v);
+        if (!d || *d < 0 || *d > std::numeric_limits<int>::max()) fail("MDMP_EGL_DEVICE='%s': expected a device index (0, 1, ...)", v.c_str());
+        opt.device = int(*d);
         if (opt.platform.empty()) opt.platform = "device";
     }
     if (opt.api.empty()) opt.api = env("MDMP_GL_API");
@@ -127,6 +131,34 @@ egl_context egl_context::create(const egl_options & opt_in) {
     const std::string & forced = opt.platform;
     if (!forced.empty() && forced != "device" && forced != "surfaceless" && forced != "gbm" && forced != "default")
         fail("EGL platform '%s' is unknown; known platforms: device, surfaceless, gbm, default", forced.c_str());
+    return opt;
+}
+
+// What the current context is: the GL strings, the MSAA limit, whether it is a software renderer.
+void read_context_info(egl_context_info & in, bool software_device) {
+    auto gs = reinterpret_cast<get_string_fn>(eglGetProcAddress("glGetString"));
+    auto gi = reinterpret_cast<get_integer_fn>(eglGetProcAddress("glGetIntegerv"));
+    auto str = [&](unsigned e) {
+        const unsigned char * s = gs ? gs(e) : nullptr;
+        return std::string(s ? reinterpret_cast<const char *>(s) : "?");
+    };
+    in.vendor = str(gl_vendor);
+    in.renderer = str(gl_renderer);
+    in.version = str(gl_version);
+    in.glsl_version = str(gl_glsl);
+    if (gi) gi(gl_max_samples, &in.max_samples);
+    if (in.max_samples < 1) in.max_samples = 1;
+    const std::string & r = in.renderer;
+    in.software = software_device || r.find("llvmpipe") != std::string::npos ||
+                  r.find("softpipe") != std::string::npos || r.find("swrast") != std::string::npos ||
+                  r.find("Software") != std::string::npos;
+}
+
+} // namespace
+
+egl_context egl_context::create(const egl_options & opt_in) {
+    const egl_options opt = resolved(opt_in);
+    const std::string & forced = opt.platform;
 
     const char * client_ext = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
@@ -199,22 +231,7 @@ egl_context egl_context::create(const egl_options & opt_in) {
             in.gles = a.gles;
             in.major = a.major;
             in.minor = a.minor;
-            auto gs = reinterpret_cast<get_string_fn>(eglGetProcAddress("glGetString"));
-            auto gi = reinterpret_cast<get_integer_fn>(eglGetProcAddress("glGetIntegerv"));
-            auto str = [&](unsigned e) {
-                const unsigned char * s = gs ? gs(e) : nullptr;
-                return std::string(s ? reinterpret_cast<const char *>(s) : "?");
-            };
-            in.vendor = str(gl_vendor);
-            in.renderer = str(gl_renderer);
-            in.version = str(gl_version);
-            in.glsl_version = str(gl_glsl);
-            if (gi) gi(gl_max_samples, &in.max_samples);
-            if (in.max_samples < 1) in.max_samples = 1;
-            const std::string & r = in.renderer;
-            in.software = software_device || r.find("llvmpipe") != std::string::npos ||
-                          r.find("softpipe") != std::string::npos || r.find("swrast") != std::string::npos ||
-                          r.find("Software") != std::string::npos;
+            read_context_info(in, software_device);
             return true;
         }
         eglTerminate(dpy);

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -10,23 +11,32 @@
 
 namespace mdmp {
 
+// std::from_chars is the fast path (no copy, no locale; BVH motion data is millions of numbers). Text
+// it does not take whole (a leading '+', hex, out of range) goes to strtod/strtoll, so what is accepted
+// is exactly what those accept.
 std::optional<double> to_number(std::string_view text) {
+    if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+    double x = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+    if (ec == std::errc() && end == text.data() + text.size()) return std::isfinite(x) ? std::optional<double>(x) : std::nullopt;
     const std::string s(text);
-    if (s.empty() || std::isspace(static_cast<unsigned char>(s[0]))) return std::nullopt;
-    char * end = nullptr;
+    char * e = nullptr;
     errno = 0;
-    const double x = std::strtod(s.c_str(), &end);
-    if (*end != '\0' || errno == ERANGE || !std::isfinite(x)) return std::nullopt;
+    x = std::strtod(s.c_str(), &e);
+    if (*e != '\0' || errno == ERANGE || !std::isfinite(x)) return std::nullopt;
     return x;
 }
 
 std::optional<long long> to_integer(std::string_view text) {
+    if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+    long long x = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), x, 10);
+    if (ec == std::errc() && end == text.data() + text.size()) return x;
     const std::string s(text);
-    if (s.empty() || std::isspace(static_cast<unsigned char>(s[0]))) return std::nullopt;
-    char * end = nullptr;
+    char * e = nullptr;
     errno = 0;
-    const long long x = std::strtoll(s.c_str(), &end, 10);
-    if (*end != '\0' || errno == ERANGE) return std::nullopt;
+    x = std::strtoll(s.c_str(), &e, 10);
+    if (*e != '\0' || errno == ERANGE) return std::nullopt;
     return x;
 }
 

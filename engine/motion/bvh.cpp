@@ -2,6 +2,7 @@
 
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
+#include "engine/core/option-table.h"
 
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <string_view>
 #include <unistd.h>
 
 namespace mdmp {
@@ -34,12 +36,14 @@ struct tokenizer {
         }
         return pos < s.size();
     }
-    std::string next() {
+    // The next token as a view into the text (the motion data is read without a copy per number).
+    std::string_view next_view() {
         if (!skip_space()) return {};
         const size_t b = pos;
         while (pos < s.size() && !std::isspace(uint8_t(s[pos]))) ++pos;
-        return s.substr(b, pos - b);
+        return std::string_view(s).substr(b, pos - b);
     }
+    std::string next() { return std::string(next_view()); }
     std::string expect_any(const char * what) {
         std::string t = next();
         if (t.empty()) fail("%s:%d: unexpected end of file, expected %s", where.c_str(), line, what);
@@ -52,10 +56,9 @@ struct tokenizer {
     double number(const char * what) {
         std::string t = next();
         if (t.empty()) fail("%s:%d: unexpected end of file, expected %s", where.c_str(), line, what);
-        char * end = nullptr;
-        const double v = std::strtod(t.c_str(), &end);
-        if (*end || !std::isfinite(v)) fail("%s:%d: expected %s, found '%s'", where.c_str(), line, what, t.c_str());
-        return v;
+        const auto v = to_number(t);
+        if (!v) fail("%s:%d: expected %s, found '%s'", where.c_str(), line, what, t.c_str());
+        return *v;
     }
     std::string rest_of_line() {
         while (pos < s.size() && (s[pos] == ' ' || s[pos] == '\t')) ++pos;
@@ -135,11 +138,10 @@ bvh_motion parse_bvh(const std::string & text, const std::string & where) {
     v.reserve(size_t(declared + 1) * size_t(m.channels));
     while (tk.skip_space()) {
         const int line = tk.line;
-        std::string t = tk.next();
-        char * end = nullptr;
-        const double x = std::strtod(t.c_str(), &end);
-        if (*end || !std::isfinite(x)) fail("%s:%d: expected a number in the motion data, found '%s'", where.c_str(), line, t.c_str());
-        v.push_back(x);
+        const std::string_view t = tk.next_view();
+        const auto x = to_number(t);
+        if (!x) fail("%s:%d: expected a number in the motion data, found '%s'", where.c_str(), line, std::string(t).c_str());
+        v.push_back(*x);
     }
     if (m.channels == 0) fail("%s: the hierarchy has no channels", where.c_str());
     const size_t rows = v.size() / size_t(m.channels);
