@@ -4,14 +4,13 @@
 #include "engine/formats/npy.h"
 #include "engine/motion/bvh.h"
 #include "engine/motion/humanml.h"
-#include "engine/motion/retarget.h"
 #include "engine/motion/skeleton.h"
 #include "engine/network/forward.h"
 #include "engine/network/model.h"
 #include "engine/prediction/builtin-assets.h"
+#include "engine/prediction/pipeline.h"
 #include "engine/prediction/results.h"
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -54,15 +53,10 @@ int info_bvh(const std::string & path) {
     std::printf("motion       %s: BVH, %d joints (+%d end sites), %d channels\n", path.c_str(), real, int(m.joints.size()) - real, m.channels);
     std::printf("frames       %d at %.4g fps (%.2f s)\n", m.frames, m.fps(), m.frames / m.fps());
     if (!m.warning.empty()) std::printf("note         %s\n", m.warning.c_str());
-    try {
-        const joint_map map = pick_joint_map(m, path);
-        retargeted r = retarget_bvh(m, map, default_fps, path);
-        float lo = r.positions[1], hi = r.positions[1];
-        for (int j = 0; j < skeleton::n_joints; ++j) lo = std::min(lo, r.positions[size_t(j) * 3 + 1]), hi = std::max(hi, r.positions[size_t(j) * 3 + 1]);
-        std::printf("joint map    %s (x %.6g to metres); first frame %.2f m from feet to head joint\n", map.name.c_str(), r.scale_to_m, double(hi - lo));
-    } catch (const mdmp::error &) {
+    if (const auto fit = fit_builtin_joint_map(m, path))
+        std::printf("joint map    %s (x %.6g to metres); first frame %.2f m from feet to head joint\n", fit->map_name.c_str(), fit->scale_to_m, fit->first_frame_height_m);
+    else
         std::printf("joint map    none built in fits (give --map to mdmp convert)\n");
-    }
     return 0;
 }
 

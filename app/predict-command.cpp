@@ -7,13 +7,13 @@
 #include "engine/diffusion/noise.h"
 #include "engine/diffusion/sampler.h"
 #include "engine/formats/npy.h"
+#include "engine/motion/skeleton.h"
 #include "engine/prediction/builtin-assets.h"
 #include "engine/prediction/pipeline.h"
 #include "engine/prediction/prediction.h"
 #include "engine/prediction/results.h"
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -113,7 +113,7 @@ int cmd_predict(int argc, char ** argv) {
     std::printf("predicted %d repetition%s of %d frames (%.1f s, prediction from frame %d) in %.1f s -> %s\n", r.reps, r.reps == 1 ? "" : "s",
                 r.frames, r.frames / double(r.fps), r.prefix_frames, secs, out_path.c_str());
     if (!r.mpjpe_mm.empty()) {
-        std::printf("\nMPJPE against the input's continuation (mean over %d repetitions, 22 joints)\n  horizon", r.reps);
+        std::printf("\nMPJPE against the input's continuation (mean over %d repetitions, %d joints)\n  horizon", r.reps, skeleton::n_joints);
         for (float h : r.mpjpe_horizons_s) std::printf(" %6.1fs", double(h));
         std::printf("\n  mm     ");
         for (float e : r.mpjpe_mm) std::printf(" %7.1f", double(e));
@@ -158,26 +158,8 @@ int cmd_sample(int argc, char ** argv) {
     const int reps = int(v.integer("reps"));
     const int prefix = v.given("prefix") ? int(v.integer("prefix")) : c.prefix_frames;
 
-    npy_array mo = read_npy(motion_path);
-    if (mo.shape.size() != 2 || mo.shape[1] != F)
-        fail("%s: motion has shape %s, expected [frames, %d] feature vectors", motion_path.c_str(), shape_str(mo.shape).c_str(), F);
-    const int T_in = int(mo.shape[0]);
-    if (T_in < prefix) fail("%s: %d frames is shorter than the %d-frame prefix", motion_path.c_str(), T_in, prefix);
-    // Normalise; frames past the input stay zero in normalised space (upstream padding).
-    std::vector<float> motion(size_t(N) * F, 0.0f);
-    for (int f = 0; f < std::min(T_in, N); ++f)
-        for (int j = 0; j < F; ++j) {
-            const float x = mo.data[size_t(f) * F + j];
-            if (!std::isfinite(x)) fail("%s: NaN or Inf at frame %d, feature %d", motion_path.c_str(), f, j);
-            motion[size_t(f) * F + j] = (x - m.mean[size_t(j)]) / m.std[size_t(j)];
-        }
-    std::vector<float> text;
-    if (!v.text("text-embed").empty()) {
-        npy_array te = read_npy(v.text("text-embed"));
-        if (te.numel() != c.text_embed_dim)
-            fail("%s: text embedding has %lld values, the model takes %d", v.text("text-embed").c_str(), (long long) te.numel(), c.text_embed_dim);
-        text = te.data;
-    }
+    const std::vector<float> motion = load_normalised_features(m, motion_path, prefix);
+    const std::vector<float> text = v.text("text-embed").empty() ? std::vector<float>{} : read_text_embedding(m, v.text("text-embed"));
     noise_source noise = !v.text("noise").empty() ? noise_source::from_npy(v.text("noise"), c.diffusion_steps, reps, N, F)
                                                   : noise_source::seeded_with(uint64_t(v.integer("seed")));
     const float guidance = v.given("guidance") ? float(v.number("guidance")) : c.guidance;
@@ -204,9 +186,8 @@ int cmd_sample(int argc, char ** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     sample_result r = smp.run(req);
     const double secs = seconds_since(t0);
-    // De-normalise into feature space.
-    for (size_t i = 0; i < r.sample.size(); ++i) r.sample[i] = r.sample[i] * m.std[i % F] + m.mean[i % F];
-    for (size_t i = 0; i < r.rec_x0.size(); ++i) r.rec_x0[i] = r.rec_x0[i] * m.std[i % F] + m.mean[i % F];
+    denormalise_features(m, r.sample);
+    denormalise_features(m, r.rec_x0);
     write_file_atomically(out_path, encode_npy("<f4", {reps, N, F}, r.sample.data(), r.sample.size() * sizeof(float)));
     if (req.record_steps)
         write_file_atomically(v.text("keep-steps"), encode_npy("<f4", {c.diffusion_steps, reps, N, F}, r.rec_x0.data(), r.rec_x0.size() * sizeof(float)));

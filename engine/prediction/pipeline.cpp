@@ -122,10 +122,7 @@ void encode_text(const mdmp_model & model, const input_request & in, prepared_in
     const model_config & c = model.config;
     prediction_request & req = p.request;
     if (!in.text_embed_path.empty()) {
-        npy_array te = read_npy(in.text_embed_path);
-        if (te.numel() != c.text_embed_dim)
-            fail("%s: text embedding has %lld values, the model takes %d", in.text_embed_path.c_str(), (long long) te.numel(), c.text_embed_dim);
-        req.text_embed = std::move(te.data);
+        req.text_embed = read_text_embedding(model, in.text_embed_path);
         return;
     }
     if (req.text.empty() || !req.text_embed.empty()) return; // no text, or the caller's embedding
@@ -236,5 +233,42 @@ prepared_input prepare_input(const mdmp_model & model, const input_request & in,
     if (!note.empty()) p.notes.push_back(note);
     return p;
 }
+
+std::optional<joint_map_fit> fit_builtin_joint_map(const bvh_motion & m, const std::string & path) {
+    try {
+        const joint_map map = pick_joint_map(m, path);
+        const retargeted r = retarget_bvh(m, map, default_fps, path);
+        float lo = r.positions[1], hi = r.positions[1];
+        for (int j = 0; j < skeleton::n_joints; ++j) lo = std::min(lo, r.positions[size_t(j) * 3 + 1]), hi = std::max(hi, r.positions[size_t(j) * 3 + 1]);
+        return joint_map_fit{map.name, r.scale_to_m, double(hi - lo)};
+    } catch (const mdmp::error &) {
+        return std::nullopt;
+    }
+}
+
+std::vector<float> read_text_embedding(const mdmp_model & model, const std::string & path) {
+    npy_array te = read_npy(path);
+    if (te.numel() != model.config.text_embed_dim)
+        fail("%s: text embedding has %lld values, the model takes %d", path.c_str(), (long long) te.numel(), model.config.text_embed_dim);
+    return std::move(te.data);
+}
+
+std::vector<float> load_normalised_features(const mdmp_model & model, const std::string & path, int prefix_frames) {
+    const int N = model.config.n_frames, F = model.config.n_feats;
+    const npy_array mo = read_npy(path);
+    if (mo.shape.size() != 2 || mo.shape[1] != F)
+        fail("%s: motion has shape %s, expected [frames, %d] feature vectors", path.c_str(), shape_str(mo.shape).c_str(), F);
+    const int frames = int(mo.shape[0]);
+    if (frames < prefix_frames) fail("%s: %d frames is shorter than the %d-frame prefix", path.c_str(), frames, prefix_frames);
+    const size_t used = size_t(std::min(frames, N)) * size_t(F);
+    for (size_t i = 0; i < used; ++i)
+        if (!std::isfinite(mo.data[i])) fail("%s: NaN or Inf at frame %zu, feature %zu", path.c_str(), i / size_t(F), i % size_t(F));
+    std::vector<float> motion(size_t(N) * size_t(F), 0.0f);
+    std::copy(mo.data.begin(), mo.data.begin() + std::ptrdiff_t(used), motion.begin());
+    humanml::normalize({motion.data(), used}, model.mean, model.std);
+    return motion;
+}
+
+void denormalise_features(const mdmp_model & model, std::span<float> x) { humanml::denormalize(x, model.mean, model.std); }
 
 } // namespace mdmp

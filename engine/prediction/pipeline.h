@@ -14,6 +14,7 @@
 #include "engine/prediction/prediction.h"
 
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -69,5 +70,27 @@ struct prepared_input {
 // already in the request is kept unless text_embed_path is given. Throws mdmp::error naming the file
 // and the field.
 prepared_input prepare_input(const mdmp_model & model, const input_request & in, prediction_request request = {});
+
+// How the built-in joint maps fit a BVH (`mdmp info`): the first that fits, its scale to metres and the
+// first frame's height from the feet to the head joint. nullopt when none fits.
+struct bvh_motion;
+struct joint_map_fit {
+    std::string map_name;
+    double scale_to_m = 1;
+    double first_frame_height_m = 0;
+};
+std::optional<joint_map_fit> fit_builtin_joint_map(const bvh_motion & m, const std::string & path);
+
+// A text embedding file (.npy with the model's text_embed_dim values). Throws naming the file.
+std::vector<float> read_text_embedding(const mdmp_model & model, const std::string & path);
+
+// The raw sampler's motion (`mdmp sample`): a feature file [T, F] in the model's features, normalised
+// with the model's mean and std into the window [N, F] the sampler takes; frames past the input stay
+// zero (upstream padding). Throws naming the file: the shape, fewer frames than `prefix_frames`, a NaN
+// or Inf (frame, feature).
+std::vector<float> load_normalised_features(const mdmp_model & model, const std::string & path, int prefix_frames);
+
+// Sampler output [..., F] (normalised) back into the model's feature space.
+void denormalise_features(const mdmp_model & model, std::span<float> x);
 
 } // namespace mdmp
