@@ -141,7 +141,7 @@ camera_mode parse_camera_mode(const std::string & s) {
     if (s == "three-quarter") return camera_mode::three_quarter;
     if (s == "follow") return camera_mode::follow;
     if (s == "orbit") return camera_mode::orbit;
-    fail("--camera '%s' is unknown; known cameras: front, side, top, three-quarter, follow, orbit", s.c_str());
+    fail("camera '%s' is unknown; known cameras: front, side, top, three-quarter, follow, orbit", s.c_str());
 }
 
 zone_stat parse_zone_stat(const std::string & s) {
@@ -149,7 +149,7 @@ zone_stat parse_zone_stat(const std::string & s) {
     if (s == "denoising") return zone_stat::denoising;
     if (s == "predicted_variance") return zone_stat::predicted_variance;
     if (s == "none") return zone_stat::none;
-    fail("--zones '%s' is unknown; known statistics: mode_divergence, denoising, predicted_variance, none", s.c_str());
+    fail("zones '%s' is unknown; known statistics: mode_divergence, denoising, predicted_variance, none", s.c_str());
 }
 
 const char * name_of(camera_mode m) {
@@ -208,8 +208,8 @@ clip prepare_clip(prediction_results r, const std::string & where, const scene_o
         if (!std::isfinite(r.gt_xyz[i])) fail("%s: array 'gt_xyz' has NaN or Inf (frame %zu, joint %zu)", w, i / (J * 3), (i / 3) % J);
     if (r.prefix_frames < 0 || r.prefix_frames > r.frames) fail("%s: prefix_frames %d outside [0, %d]", w, r.prefix_frames, r.frames);
     if (opt.rep >= r.reps) fail("%s: --rep %d asked for, but the file has %d repetitions (0..%d)", w, opt.rep, r.reps, r.reps - 1);
-    if (opt.rep < -1) fail("--rep %d: expected a repetition index or -1 (the mean)", opt.rep);
-    if (!(opt.zone_scale > 0) || !std::isfinite(opt.zone_scale)) fail("--zone-scale %g: expected a positive number", double(opt.zone_scale));
+    if (opt.rep < -1) fail("rep %d: expected a repetition index or -1 (the mean)", opt.rep);
+    if (!(opt.zone_scale > 0) || !std::isfinite(opt.zone_scale)) fail("zone_scale %g: expected a positive number", double(opt.zone_scale));
     for (int j : opt.zone_joints)
         if (j < 0 || j >= J) fail("zone joint %d is outside 0..%d", j, J - 1);
     auto need = [&](const std::vector<float> & a, size_t n, const char * name) {
@@ -396,7 +396,7 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
 }
 
 scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
-    if (n < 1) fail("--strip %d: expected at least one keyframe", n);
+    if (n < 1) fail("strip %d: expected at least one keyframe", n);
     scene_options opt = opt_in;
     if (opt.camera == camera_mode::follow || opt.camera == camera_mode::orbit) opt.camera = camera_mode::side;
     scene s;

@@ -6,6 +6,8 @@
 //   for (...) w.submit(std::move(rgba));   // the frame has its text (render/text-layer.h drew it in GL)
 //   w.finish();                     // joins; rethrows the worker's error; renames the video into place
 #pragma once
+#include "engine/core/frame-rate.h"
+
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -25,7 +27,7 @@ struct frame_output {
     enum class kind { png_sequence, png_file, video };
     kind what = kind::png_sequence;
     std::string path;           // directory (png_sequence, files frame_00000.png ...) or file
-    float fps = 20.0f;          // video only
+    float fps = float(default_fps); // video only
     int first_index = 0;        // number of the first PNG of a sequence
     int workers = 1;            // encoding threads for PNG sequences (videos: always 1)
 };

@@ -89,8 +89,15 @@ render_job job_from_options(const option_values & v) {
     scene_options & so = j.scene;
     so.width = j.width;
     so.height = j.height;
-    so.camera = parse_camera_mode(v.text("camera"));
-    so.zones = parse_zone_stat(v.text("zones"));
+    // The library names the field ("camera 'x' is unknown"); the command line names the option.
+    try {
+        so.camera = parse_camera_mode(v.text("camera"));
+        so.zones = parse_zone_stat(v.text("zones"));
+    } catch (const usage_error &) {
+        throw;
+    } catch (const error & e) {
+        fail("--%s", e.what());
+    }
     so.zone_scale = float(v.number("zone-scale"));
     if (v.given("zone-joints")) so.zone_joints = v.ints("zone-joints");
     if (v.given("rep")) so.rep = int(v.integer("rep"));
