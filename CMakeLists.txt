@@ -48,3 +48,24 @@ endif()
 if(MDMP_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# Installed like a desktop application: the command (model, vocabulary, maps and shaders are compiled
+# in), a desktop entry and an icon. `cpack -G DEB` in the build folder makes a .deb that declares the
+# Debian libraries it links (dpkg-shlibdeps) and the font it loads.
+include(GNUInstallDirs)
+install(TARGETS mdmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES assets/desktop/mdmp-studio.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
+install(FILES assets/desktop/mdmp-studio.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
+install(FILES README.md assets/models/mdmp-cmu22-small.md assets/text/NOTICE.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+set(CPACK_PACKAGE_NAME mdmp-studio)
+set(CPACK_PACKAGE_VENDOR "MDMP Studio")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Human motion prediction with uncertainty (MDMP): engine, renderer and viewer")
+set(CPACK_PACKAGE_CONTACT "MDMP Studio <mdmp-studio@localhost>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "fonts-dejavu-core, libegl1, libgl1-mesa-dri")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "assimp-testmodels, xvfb")
+include(CPack)

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Stored reference for the shipped model (tests/test-shipped-model.cpp): the PyTorch reference samples
+"""Stored reference for the shipped model (tests/engine/prediction/test-shipped-model.cpp): the PyTorch reference samples
 the model on a fixed observed prefix, text and seed, with the engine's seeded noise re-implemented in
 noise_ref.py, and keeps every 13th frame of the result. Rerun when the shipped model changes:
 
