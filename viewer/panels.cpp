@@ -285,6 +285,7 @@ void timeline_bar(viewer_state & s, const panel_context & c, float width, float 
         mark_frame(t.prefix, int(z.size()), IM_COL32(220, 110, 30, 200), 2);
         mark_frame(t.frame, int(z.size()), IM_COL32(30, 30, 40, 255));
     } else {
+        ImGui::TextDisabled(c.clip ? "zone size: no zones in this view (choose an index the results hold)" : "zone size: nothing loaded");
         ImGui::Dummy({1, std::max(ImGui::GetContentRegionAvail().y - 24, 1.0f)});
     }
     ImGui::TextDisabled("%s   |   %.0f fps   |   H: help", s.status.empty() ? "ready" : s.status.c_str(), double(c.fps_ui));
@@ -293,7 +294,8 @@ void timeline_bar(viewer_state & s, const panel_context & c, float width, float 
 
 void help_overlay(viewer_state & s, float width, float height) {
     if (!s.show_help) return;
-    ImGui::SetNextWindowPos({width * 0.5f, height * 0.4f}, ImGuiCond_Always, {0.5f, 0.5f});
+    const float x0 = s.show_ui ? sidebar_width : 0, h = s.show_ui ? height - timeline_height : height;
+    ImGui::SetNextWindowPos({x0 + (width - x0) * 0.5f, h * 0.5f}, ImGuiCond_Always, {0.5f, 0.5f}); // centred on the 3D view
     ImGui::Begin("Keyboard shortcuts", &s.show_help, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse);
     const char * rows[][2] = {{"space", "play / pause"}, {"left / right", "step one frame"}, {"Home / End", "first / last frame"},
                               {"[ / ]", "loop from / to this frame"}, {"\\", "clear the loop marks"}, {"1 2 3 4", "camera: front, side, top, 3/4"},
