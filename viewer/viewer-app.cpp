@@ -290,13 +290,23 @@ void viewer_app::handle_mouse() {
     }
 }
 
+// The inspected joint (gold) and the one under the cursor (paler) as translucent spheres on the skeleton.
+void viewer_app::mark_joints(render::scene & sc) const {
+    const int frame = std::clamp(s_.timeline.frame, 0, clip_->frames - 1);
+    const render::pose_22 pose = render::highlighted_joints(*clip_, clip_opt_, frame);
+    if (s_.inspect.joint >= 0) sc.spheres.push_back({pose[size_t(s_.inspect.joint)], 0.07f, {1.0f, 0.78f, 0.1f, 0.6f}});
+    if (s_.inspect.hovered >= 0 && s_.inspect.hovered != s_.inspect.joint)
+        sc.spheres.push_back({pose[size_t(s_.inspect.hovered)], 0.06f, {1.0f, 0.9f, 0.4f, 0.4f}});
+}
+
 void viewer_app::draw_view() {
     gl_.Viewport(0, 0, fb_w_, fb_h_);
     gl_.ClearColor(0.95f, 0.95f, 0.96f, 1);
     gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     if (!clip_) return;
     try {
-        const render::scene sc = view_scene(s_, *clip_, view_.width, view_.height);
+        render::scene sc = view_scene(s_, *clip_, view_.width, view_.height);
+        mark_joints(sc);
         r_->draw(sc, {.framebuffer = 0, .x = view_.x, .y = view_.y, .width = view_.width, .height = view_.height});
     } catch (const std::exception & e) {
         s_.status = e.what();

@@ -49,6 +49,7 @@ private:
     void ensure_clip();
     void handle_mouse();
     void draw_view();
+    void mark_joints(render::scene & sc) const;
     void do_actions(const panel_actions & a);
     void take_pending_screenshot();
     void make_script_host();
