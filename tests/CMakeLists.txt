@@ -91,3 +91,12 @@ endif()
 if(TARGET mdmp_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.txt)
   add_subdirectory(render)
 endif()
+
+# The viewer: its logic without a window, and mdmp view in a window under Xvfb.
+if(TARGET mdmp_viewer_core)
+  add_subdirectory(viewer)
+endif()
+
+# cmake --install into a temporary prefix runs from there (mdmp --version, info builtin, view --headless).
+add_test(NAME install_prefix COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test-install.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(install_prefix PROPERTIES TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=1")

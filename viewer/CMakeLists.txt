@@ -32,9 +32,3 @@ target_link_libraries(mdmp_viewer PUBLIC mdmp_viewer_core PkgConfig::GLFW3 PkgCo
 # The backends are third-party code: no -Wextra noise from them.
 set_source_files_properties(${MDMP_IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${MDMP_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp
   PROPERTIES COMPILE_OPTIONS "-w")
-
-# Until tests/CMakeLists.txt adds tests/viewer itself (the root enables testing only after this folder).
-if(MDMP_BUILD_TESTS)
-  enable_testing()
-  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/viewer ${CMAKE_BINARY_DIR}/tests-viewer)
-endif()

@@ -1,12 +1,5 @@
 # The viewer's logic (viewer/, no window): timeline, orbit camera, view scene, prediction session, UI
 # scripts, the headless fallback.
-# Added from viewer/CMakeLists.txt for now; a second add_subdirectory (tests/CMakeLists.txt) is a no-op.
-if(TARGET mdmp_viewer_tests)
-  return()
-endif()
-find_package(GTest REQUIRED)
-include(GoogleTest)
-enable_testing()
 
 file(GLOB MDMP_VIEWER_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test-*.cpp)
 add_executable(mdmp_viewer_tests ${MDMP_VIEWER_TEST_FILES} ${PROJECT_SOURCE_DIR}/tests/support/demo-clip.cpp)
@@ -15,7 +8,7 @@ target_compile_definitions(mdmp_viewer_tests PRIVATE
   MDMP_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
 gtest_discover_tests(mdmp_viewer_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LP_NUM_THREADS=1")
 
-# mdmp view in a window under Xvfb (skipped, exit 77, without Xvfb); the mdmp target is defined later (app/).
+# mdmp view in a window under Xvfb (skipped, exit 77, without Xvfb).
 if(TARGET mdmp_viewer)
   add_test(NAME ViewerWindow COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test-view-window.sh $<TARGET_FILE:mdmp> ${PROJECT_SOURCE_DIR}/tests/fixtures)
   set_tests_properties(ViewerWindow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=1")
