@@ -13,8 +13,9 @@ for f in bin/mdmp share/applications/mdmp-studio.desktop share/icons/hicolor/sca
 done
 grep -q '^Exec=mdmp view' "$prefix/share/applications/mdmp-studio.desktop" || { echo "desktop entry does not run mdmp view"; exit 1; }
 cd "$prefix"  # nothing of the source tree is at hand
-export MDMP_ASSETS=  # not set: the built-in vocabulary
-unset MDMP_ASSETS
+unset MDMP_ASSETS  # the built-in vocabulary
+# Under AddressSanitizer: Mesa's dlopened driver keeps allocations to exit (as in tests/demo-check.sh).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"
 "$prefix/bin/mdmp" --version | grep -q '^mdmp [0-9]' || { echo "mdmp --version printed no version"; exit 1; }
 "$prefix/bin/mdmp" info builtin | grep -q 'mdmp-cmu22-small' || { echo "the installed mdmp has no built-in model"; exit 1; }
 if "$prefix/bin/mdmp" help view > /dev/null 2>&1; then

@@ -18,6 +18,9 @@ BVH=/usr/share/assimp/models/BVH/01_01.bvh
 TINY=$FIXTURES/tiny_hml.model.safetensors
 WIDTH=1024 HEIGHT=640 FRAME=80
 export LP_NUM_THREADS=1 XDG_CONFIG_HOME=$W/config # fresh settings: the default panel layout
+# Under AddressSanitizer: Mesa's dlopened driver and libX11 keep allocations to exit, reported as leaks
+# without symbols; the viewer's logic is leak-checked in process (mdmp_viewer_tests).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"
 
 command -v Xvfb >/dev/null || { echo "skip: Xvfb is not installed"; exit 77; }
 fail() { echo "FAIL: $*" >&2; exit 1; }
