@@ -29,7 +29,8 @@ const option_table & view_options() {
         },
         .footer = "Without an argument the built-in model predicts Debian's CMU clip 01_01.bvh (assimp-testmodels) at once; a\n"
                   "motion file is predicted at once too. Without a display (or with --headless) the same view is rendered\n"
-                  "into --out and mdmp exits 0. Keys: space play/pause, left/right step, Home/End, [ ] loop, H or F1 help.\n",
+                  "into --out and mdmp exits 0. Keys: space play/pause, left/right step, Home/End, [ ] loop, H or F1 help.\n"
+                  "Frame timing: the UI script action {\"frame_times\": \"F.json\"} logs every frame's wall time (docs/viewer.md).\n",
     };
     return tb;
 }

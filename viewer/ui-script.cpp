@@ -26,7 +26,7 @@ const std::map<std::string, arg_kind> & action_table() {
         {"zone_scale", arg_kind::number}, {"camera", arg_kind::camera},   {"predict", arg_kind::predict},
         {"wait_predict", arg_kind::wait_predict}, {"wait_frames", arg_kind::integer}, {"cancel", arg_kind::none},
         {"denoise", arg_kind::integer}, {"screenshot", arg_kind::text},   {"dump_state", arg_kind::text},
-        {"expect", arg_kind::expect},   {"quit", arg_kind::none},
+        {"expect", arg_kind::expect},   {"quit", arg_kind::none},         {"frame_times", arg_kind::text},
     };
     return t;
 }
@@ -290,6 +290,7 @@ bool script_runner::run(const script_action & a, viewer_state & s, script_host &
     else if (op == "screenshot") need(host.take_screenshot, "take screenshots"), host.take_screenshot(a.arg.get<std::string>());
     else if (op == "dump_state") write_json(a.arg.get<std::string>(), state_to_json(s));
     else if (op == "expect") check_expect(a, s);
+    else if (op == "frame_times") need(host.record_frame_times, "record frame times"), host.record_frame_times(a.arg.get<std::string>());
     else if (op == "quit") need(host.quit, "quit"), host.quit(), next_ = script_.actions.size() - 1;
     return true;
 }

@@ -8,6 +8,7 @@
 //   "wait_predict" | {"wait_predict": {"step": K}}  (until finished, or until step K is reached)
 //   {"wait_frames": N} "cancel" {"denoise": STEP} {"screenshot": PATH} {"dump_state": PATH}
 //   {"expect": {"timeline.frame": 12, "layers.gt": false}}  (dotted paths into state_to_json) "quit"
+//   {"frame_times": PATH}  (from the next frame on, each frame's wall time; JSON written when the window closes)
 //
 //   ui_script s = parse_ui_script("demo.json");            // throws mdmp::error before the window opens
 //   script_runner run(std::move(s));
@@ -48,6 +49,7 @@ struct script_host {
     std::function<bool()> prediction_running;
     std::function<void(const std::string &)> open;            // a results file (sets state.results, timeline)
     std::function<void()> quit;
+    std::function<void(const std::string &)> record_frame_times; // start the frame log (viewer-app.h frame_log)
 };
 
 class script_runner {

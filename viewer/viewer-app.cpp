@@ -1,6 +1,7 @@
 // The windowed viewer's frame loop (see viewer-app.h).
 #include "viewer/viewer-app.h"
 
+#include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "engine/motion/skeleton.h"
 #include "viewer/orbit-camera.h"
@@ -11,11 +12,14 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <imgui.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 namespace mdmp::viewer {
 
@@ -34,14 +38,24 @@ window_options window_opts(const viewer_options & o, const viewer_settings & st)
     return w;
 }
 
+// On a software renderer (llvmpipe) the engine leaves one core to the window: with every core computing,
+// llvmpipe's threads and the UI wait for them and frames stall (docs/benchmarks.md, "The viewer").
+int engine_threads(const render::gl_caps & caps) {
+    const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+    return caps.software ? std::max(1, cores - 1) : 0;
+}
+
 } // namespace
 
 viewer_app::viewer_app(const viewer_options & opt, viewer_state state, viewer_settings settings, std::optional<ui_script> script)
     : opt_(opt), s_(std::move(state)), settings_(std::move(settings)), config_(config_dir(true)), win_(window_opts(opt, settings_)), ui_(win_),
-      gl_(render::load_gl_api(window::loader())) {
+      gl_(render::load_gl_api(window::loader())), session_(engine_threads(render::query_gl_caps(gl_))) {
     win_.framebuffer_size(fb_w_, fb_h_);
-    r_ = std::make_unique<render::renderer>(render::query_gl_caps(gl_), window::loader(),
-                                            render::renderer_options{.width = std::max(fb_w_, 16), .height = std::max(fb_h_, 16), .msaa = 4});
+    const render::gl_caps caps = render::query_gl_caps(gl_);
+    const render::renderer_options ro{.width = std::max(fb_w_, 16), .height = std::max(fb_h_, 16), .msaa = msaa_};
+    r_ = std::make_unique<render::renderer>(caps, window::loader(), ro);
+    // llvmpipe's fill cost grows with the samples: 4x MSAA alone takes most of a 33 ms frame at 1280x720.
+    if (caps.software) r_predicting_ = std::make_unique<render::renderer>(caps, window::loader(), render::renderer_options{ro.width, ro.height, 1});
     if (script) script_.emplace(std::move(*script));
     make_script_host();
     if (!s_.results_path.empty()) win_.set_title("MDMP Studio - " + s_.results_path);
@@ -63,19 +77,61 @@ void viewer_app::make_script_host() {
     host_.prediction_running = [this] { return session_.running(); };
     host_.open = [this](const std::string & p) { open_file(p); };
     host_.quit = [this] { win_.request_close(); };
+    host_.record_frame_times = [this](const std::string & p) {
+        check_writable(p); // fail the script now, not after the run
+        log_.path = p;
+        log_.frames.clear();
+        log_.predictions.clear();
+    };
 }
 
 int viewer_app::run(bool predict_at_start) {
     if (predict_at_start) start_prediction();
     auto last = std::chrono::steady_clock::now();
+    bool logged = false; // the frame just drawn was recorded from its start
     while (!win_.should_close()) {
         const auto now = std::chrono::steady_clock::now();
-        const double dt = std::min(std::chrono::duration<double>(now - last).count(), 0.25); // a stall is not a jump
+        const double wall = std::chrono::duration<double>(now - last).count();
+        if (logged) log_frame(wall * 1000);
+        const double dt = std::min(wall, 0.25); // a stall is not a jump
         last = now;
         fps_ui_ = fps_ui_ * 0.9f + 0.1f * float(1.0 / std::max(dt, 1e-4));
+        logged = !log_.path.empty();
+        const bool predicting = s_.predict.running;
         frame(dt);
+        if (logged) log_.frames.push_back({0, predicting || s_.predict.running, view_.width, view_.height});
+    }
+    if (logged) log_frame(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - last).count());
+    if (!log_.path.empty()) {
+        try {
+            write_frame_log();
+        } catch (const std::exception & e) {
+            std::fprintf(stderr, "mdmp view: error: %s\n", e.what());
+            exit_code_ = 1;
+        }
     }
     return exit_code_;
+}
+
+void viewer_app::log_frame(double ms) {
+    if (!log_.frames.empty()) log_.frames.back().ms = float(ms);
+}
+
+void viewer_app::write_frame_log() const {
+    using nlohmann::json;
+    json ms = json::array(), predicting = json::array(), views = json::array(), preds = json::array();
+    for (const frame_log::frame & f : log_.frames) {
+        ms.push_back(std::round(f.ms * 1000) / 1000);
+        predicting.push_back(f.predicting);
+        if (views.empty() || views.back()[1] != f.view_w || views.back()[2] != f.view_h) views.push_back({int(ms.size()) - 1, f.view_w, f.view_h});
+    }
+    for (const frame_log::prediction & p : log_.predictions)
+        preds.push_back({{"start_frame", p.start_frame}, {"first_x0_ms", p.first_x0_ms}, {"first_x0_frame", p.first_x0_frame},
+                         {"duration_ms", p.duration_ms}, {"outcome", p.outcome}});
+    const json j = {{"framebuffer", {fb_w_, fb_h_}}, {"window", {int(win_w_), int(win_h_)}}, {"msaa", msaa_}, {"msaa_predicting", r_predicting_ ? 1 : msaa_}, {"vsync", opt_.vsync},
+                    {"frame_ms", ms}, {"predicting", predicting}, {"views", views}, {"predictions", preds},
+                    {"notes", "frame_ms[i]: wall time from the start of frame i to the start of frame i+1; views: [first frame, 3D view width, height]"}};
+    write_file_atomically(log_.path, j.dump(1) + "\n");
 }
 
 void viewer_app::frame(double dt) {
@@ -105,6 +161,12 @@ void viewer_app::frame(double dt) {
     take_pending_screenshot();
     do_actions(a);
     win_.swap();
+    if (log_.x0_pending) { // the first x̂0 of the prediction is on screen now
+        log_.x0_pending = false;
+        frame_log::prediction & p = log_.predictions.back();
+        p.first_x0_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - log_.predict_start).count();
+        p.first_x0_frame = int(log_.frames.size());
+    }
 }
 
 void viewer_app::handle_events() {
@@ -161,6 +223,13 @@ void viewer_app::start_prediction() {
     session_.start(s_.predict, s_.results ? &*s_.results : nullptr);
     s_.predict.running = true;
     s_.predict.step = s_.predict.steps = 0;
+    if (!log_.path.empty()) {
+        if (!log_.predictions.empty() && log_.predictions.back().outcome.empty()) log_.predictions.back().outcome = "replaced";
+        log_.predictions.emplace_back();
+        log_.predictions.back().start_frame = int(log_.frames.size());
+        log_.predict_start = std::chrono::steady_clock::now();
+        log_.x0_pending = false;
+    }
     s_.status = "predicting " + (s_.predict.input_path.empty() ? std::string("from the loaded clip") : s_.predict.input_path);
 }
 
@@ -178,9 +247,15 @@ void viewer_app::poll_prediction() {
     if (p.live && s_.predict.live_x0) {
         s_.live = std::move(*p.live);
         ++results_gen_;
+        if (!log_.predictions.empty() && log_.predictions.back().first_x0_frame < 0) log_.x0_pending = true;
     }
     std::optional<predict_outcome> o = session_.finished();
     if (!o) return;
+    if (!log_.predictions.empty() && log_.predictions.back().outcome.empty()) {
+        frame_log::prediction & lp = log_.predictions.back();
+        lp.duration_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - log_.predict_start).count();
+        lp.outcome = o->results ? "done" : o->cancelled ? "cancelled" : o->error;
+    }
     s_.live.reset();
     ++results_gen_;
     if (o->results) {
@@ -307,7 +382,8 @@ void viewer_app::draw_view() {
     try {
         render::scene sc = view_scene(s_, *clip_, view_.width, view_.height);
         mark_joints(sc);
-        r_->draw(sc, {.framebuffer = 0, .x = view_.x, .y = view_.y, .width = view_.width, .height = view_.height});
+        render::renderer & r = s_.predict.running && r_predicting_ ? *r_predicting_ : *r_;
+        r.draw(sc, {.framebuffer = 0, .x = view_.x, .y = view_.y, .width = view_.width, .height = view_.height});
     } catch (const std::exception & e) {
         s_.status = e.what();
     }

@@ -13,9 +13,12 @@
 #include "viewer/viewer-state.h"
 #include "viewer/window.h"
 
+#include <chrono>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace mdmp::viewer {
 
@@ -25,6 +28,30 @@ struct viewer_options;
 struct view_rect {
     int x = 0, y = 0, width = 1, height = 1;  // pixels
     float sx = 0, sy = 0, sw = 1, sh = 1;     // screen coordinates, top-left origin
+};
+
+// Frame timing for benchmarks (the UI script's {"frame_times": PATH}; bench/viewer.sh): every frame's wall
+// time from its start to the next frame's start (what the user sees), and per prediction the time from
+// Predict to the first frame that shows its x̂0 (after that frame's swap) and to its end. Written as JSON
+// when the window closes.
+struct frame_log {
+    struct frame {
+        float ms = 0;
+        bool predicting = false;   // a prediction was preparing or sampling during the frame
+        int view_w = 0, view_h = 0; // the 3D view drawn (pixels)
+    };
+    struct prediction {
+        int start_frame = 0;       // index into frames
+        double first_x0_ms = -1;   // -1: no x̂0 was shown
+        int first_x0_frame = -1;
+        double duration_ms = -1;   // Predict to the outcome taken by the UI
+        std::string outcome;       // "done", "cancelled", the error; "" while running
+    };
+    std::string path;              // "": not recording
+    std::vector<frame> frames;
+    std::vector<prediction> predictions;
+    std::chrono::steady_clock::time_point predict_start;
+    bool x0_pending = false;       // the current prediction's first x̂0 arrived this frame
 };
 
 class viewer_app {
@@ -53,6 +80,8 @@ private:
     void do_actions(const panel_actions & a);
     void take_pending_screenshot();
     void make_script_host();
+    void log_frame(double ms);
+    void write_frame_log() const;
 
     const viewer_options & opt_;
     viewer_state s_;
@@ -63,6 +92,7 @@ private:
     imgui_layer ui_;
     render::gl_api gl_;
     std::unique_ptr<render::renderer> r_;
+    std::unique_ptr<render::renderer> r_predicting_; // software renderer: MSAA 1 while the engine shares the cores
     predict_session session_;
     video_export video_;
     std::optional<script_runner> script_;
@@ -85,6 +115,8 @@ private:
     double denoise_carry_ = 0;
     float fps_ui_ = 0;
     bool dragged_ = false;      // the left button moved since it went down (a click selects only without)
+    frame_log log_;
+    int msaa_ = 4;              // of r_; r_predicting_ has 1
 };
 
 } // namespace mdmp::viewer
