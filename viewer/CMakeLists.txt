@@ -29,6 +29,8 @@ add_library(mdmp_viewer STATIC
 )
 target_include_directories(mdmp_viewer PRIVATE /usr/include/imgui/backends)
 target_link_libraries(mdmp_viewer PUBLIC mdmp_viewer_core PkgConfig::GLFW3 PkgConfig::IMGUI ${CMAKE_DL_LIBS})
-# The backends are third-party code: no -Wextra noise from them.
-set_source_files_properties(${MDMP_IMGUI_BACKENDS}/imgui_impl_glfw.cpp ${MDMP_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp
-  PROPERTIES COMPILE_OPTIONS "-w")
+# The backends are third-party code: no -Wextra noise from them. ImGui 1.86's GL loader declares its
+# function table as ptr[53] beside a struct of 54 entries and fills all 54 (inside the union, but past
+# the array's bound for UBSan); the bounds check is off for that file only.
+set_source_files_properties(${MDMP_IMGUI_BACKENDS}/imgui_impl_glfw.cpp PROPERTIES COMPILE_OPTIONS "-w")
+set_source_files_properties(${MDMP_IMGUI_BACKENDS}/imgui_impl_opengl3.cpp PROPERTIES COMPILE_OPTIONS "-w;-fno-sanitize=bounds")

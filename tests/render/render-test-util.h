@@ -9,6 +9,7 @@
 #include "render/frame-writer.h"
 #include "render/renderer.h"
 #include "tests/support/demo-clip.h"
+#include "tests/support/pin-mesa.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -16,7 +17,6 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cstdlib>
-#include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -32,14 +32,7 @@ namespace fs = std::filesystem;
 
 inline constexpr int W = 160, H = 90;
 
-// Mesa unloads its driver at eglTerminate, so LeakSanitizer would report the driver's own small leaks from
-// "<unknown module>", which no suppression can name. Keeping the driver libraries loaded (RTLD_NODELETE)
-// lets tests/render/lsan.supp name them; leaks in our code are still reported.
-inline const bool mesa_pinned = [] {
-    for (const char * lib : {"libEGL_mesa.so.0", "libglapi.so.0", "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so"})
-        dlopen(lib, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE);
-    return true;
-}();
+using mdmp::test::mesa_pinned; // tests/support/pin-mesa.h: Mesa's driver stays loaded for LeakSanitizer
 
 inline std::string out_dir() {
     const std::string d = MDMP_RENDER_TEST_OUT;

@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "tests/support/demo-clip.h"
+#include "tests/support/pin-mesa.h"
 #include "viewer/orbit-camera.h"
 
 #include <gtest/gtest.h>
