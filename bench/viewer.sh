@@ -22,30 +22,9 @@ export XDG_CONFIG_HOME=$dir/config # fresh settings: the default panel layout
 command -v Xvfb >/dev/null || { echo "Xvfb is not installed (Debian package xvfb)" >&2; exit 1; }
 [ -f "$bvh" ] || { echo "$bvh is missing (Debian package assimp-testmodels)" >&2; exit 1; }
 
-xvfb_pid=
-cleanup() { if [ -n "$xvfb_pid" ]; then kill "$xvfb_pid" 2>/dev/null || true; wait "$xvfb_pid" 2>/dev/null || true; fi; }
-trap cleanup EXIT
-
-# Xvfb on the first free display of :81..:89, waiting until it answers (as tests/viewer/test-view-window.sh).
-start_xvfb() {
-  local n
-  for n in $(seq 81 89); do
-    [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
-    Xvfb ":$n" -screen 0 1280x800x24 -nolisten tcp >"$dir/xvfb.log" 2>&1 &
-    xvfb_pid=$!
-    for _ in $(seq 1 50); do
-      if xdpyinfo -display ":$n" >/dev/null 2>&1; then display=":$n"; return 0; fi
-      kill -0 "$xvfb_pid" 2>/dev/null || break
-      sleep 0.2
-    done
-    kill "$xvfb_pid" 2>/dev/null || true
-    wait "$xvfb_pid" 2>/dev/null || true
-    xvfb_pid=
-    return 1
-  done
-  return 1
-}
-start_xvfb || start_xvfb || { echo "Xvfb did not start on :81..:89 ($(tail -1 "$dir/xvfb.log"))" >&2; exit 1; }
+source "$root/tests/support/xvfb.sh"
+xvfb_start 81 89 "$dir/xvfb.log" || { echo "Xvfb did not start on :81..:89 ($(tail -1 "$dir/xvfb.log"))" >&2; exit 1; }
+display=$XVFB_DISPLAY
 
 echo "== machine"
 grep -m1 '^model name' /proc/cpuinfo | sed 's/^/  /'

@@ -25,31 +25,10 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"
 command -v Xvfb >/dev/null || { echo "skip: Xvfb is not installed"; exit 77; }
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
-XVFB_PID=
-cleanup() { if [ -n "$XVFB_PID" ]; then kill "$XVFB_PID" 2>/dev/null || true; wait "$XVFB_PID" 2>/dev/null || true; fi; }
-trap cleanup EXIT
 remove_work() { [ -z "${REMOVE_WORK:-}" ] || rm -rf "$W"; }
-
-# Xvfb on the first free display of :91..:99, waiting until it answers; a failed start is retried once.
-start_xvfb() {
-    local n
-    for n in $(seq 91 99); do
-        [ -e "/tmp/.X$n-lock" ] || [ -e "/tmp/.X11-unix/X$n" ] && continue
-        Xvfb ":$n" -screen 0 1280x800x24 -nolisten tcp >"$W/xvfb.log" 2>&1 &
-        XVFB_PID=$!
-        for _ in $(seq 1 50); do
-            if xdpyinfo -display ":$n" >/dev/null 2>&1; then DISPLAY_NUM=$n; return 0; fi
-            kill -0 "$XVFB_PID" 2>/dev/null || break
-            sleep 0.2
-        done
-        kill "$XVFB_PID" 2>/dev/null || true
-        wait "$XVFB_PID" 2>/dev/null || true
-        XVFB_PID=
-        return 1
-    done
-    return 1
-}
-start_xvfb || start_xvfb || fail "Xvfb did not start on :91..:99 ($(tail -1 "$W/xvfb.log" 2>/dev/null))"
+source "$(dirname "$0")/../support/xvfb.sh"
+xvfb_start 91 99 "$W/xvfb.log" || fail "Xvfb did not start on :91..:99 ($(tail -1 "$W/xvfb.log" 2>/dev/null))"
+DISPLAY_NUM=${XVFB_DISPLAY#:}
 
 # A small results file with recorded steps: the tiny HumanML3D fixture model on the CMU clip.
 [ -f "$BVH" ] || fail "$BVH is missing (Debian package assimp-testmodels)"
