@@ -10,7 +10,7 @@ packages=(
   assimp-testmodels
   libegl-dev libgles-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libdeflate-dev
   libfreetype-dev fonts-dejavu-core python3-matplotlib
-  libglfw3-dev libimgui-dev xvfb xauth x11-utils
+  libglfw3-dev libimgui-dev xvfb xauth x11-utils xdotool
 )
 
 missing=()

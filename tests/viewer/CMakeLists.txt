@@ -13,3 +13,8 @@ if(TARGET mdmp_viewer)
   add_test(NAME ViewerWindow COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test-view-window.sh $<TARGET_FILE:mdmp> ${PROJECT_SOURCE_DIR}/tests/fixtures)
   set_tests_properties(ViewerWindow PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=1")
 endif()
+# Mouse and keyboard through xdotool (skipped, exit 77, without Xvfb or xdotool).
+if(TARGET mdmp_viewer)
+  add_test(NAME ViewerInput COMMAND bash ${CMAKE_CURRENT_LIST_DIR}/test-view-input.sh $<TARGET_FILE:mdmp> ${PROJECT_SOURCE_DIR}/tests/fixtures)
+  set_tests_properties(ViewerInput PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=1")
+endif()
