@@ -131,20 +131,24 @@ render_job job_from_options(const option_values & v) {
     return j;
 }
 
-namespace {
-
-// Draws one scene and hands the pixels to every writer (the last one gets them without a copy).
-void draw_to(renderer & rr, const scene & s, std::vector<std::unique_ptr<frame_writer>> & writers) {
+void draw_to_writers(renderer & r, const scene & s, std::span<frame_writer * const> writers) {
     std::vector<uint8_t> rgba;
-    rr.draw(s);
-    rr.read_rgba(rgba);
+    r.draw(s);
+    r.read_rgba(rgba);
     for (size_t k = 0; k < writers.size(); ++k) {
         std::vector<uint8_t> copy = k + 1 < writers.size() ? rgba : std::move(rgba);
         writers[k]->submit(std::move(copy));
     }
 }
 
-} // namespace
+void render_frames(renderer & r, int frames, const std::function<scene(int)> & scene_at, std::span<frame_writer * const> writers,
+                   const std::function<void(int, int)> & on_frame) {
+    for (int f = 0; f < frames; ++f) {
+        draw_to_writers(r, scene_at(f), writers);
+        if (on_frame) on_frame(f + 1, frames);
+    }
+    for (frame_writer * w : writers) w->finish();
+}
 
 render_summary run_render_job(const render_job & job, const render_callbacks & cb) {
     const clip c = prepare_clip(read_results(job.input), job.input, job.scene);
@@ -154,10 +158,11 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
 
     // Outputs are checked (and opened) before the GL context exists, so a bad path fails fast.
     const bool single = job.still >= 0 || job.strip > 0;
-    std::vector<std::unique_ptr<frame_writer>> image_writer, writers;
+    std::unique_ptr<frame_writer> image_writer;
+    std::vector<std::unique_ptr<frame_writer>> writers;
     if (single) {
         check_writable(job.image);
-        image_writer.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::png_file, job.image, 0, 0}, job.width, job.height));
+        image_writer = std::make_unique<frame_writer>(frame_output{frame_output::kind::png_file, job.image, 0, 0}, job.width, job.height);
     }
     // Two PNG encoders when there are cores for them: zlib is the slowest stage after rendering.
     const int png_workers = std::thread::hardware_concurrency() >= 2 ? 2 : 1;
@@ -188,19 +193,18 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     if (cb.on_setup) cb.on_setup(setup);
 
     if (single) {
-        draw_to(rr, job.strip > 0 ? strip_scene(c, job.scene, job.strip) : frame_scene(c, job.scene, job.still), image_writer);
-        image_writer[0]->finish();
+        frame_writer * const image[] = {image_writer.get()};
+        draw_to_writers(rr, job.strip > 0 ? strip_scene(c, job.scene, job.strip) : frame_scene(c, job.scene, job.still), image);
+        image_writer->finish();
         sum.image = job.image;
         sum.image_what = job.strip > 0 ? format("%d keyframes", std::min(job.strip, c.frames)) : format("frame %d", job.still);
     }
     if (writers.empty()) return sum;
 
     const auto t0 = std::chrono::steady_clock::now();
-    for (int f = 0; f < c.frames; ++f) {
-        draw_to(rr, frame_scene(c, job.scene, f), writers);
-        if (cb.on_frame) cb.on_frame(f + 1, c.frames);
-    }
-    for (auto & w : writers) w->finish();
+    std::vector<frame_writer *> sinks;
+    for (auto & w : writers) sinks.push_back(w.get());
+    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, job.scene, f); }, sinks, cb.on_frame);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
     if (!job.video.empty()) sum.codec = writers.back()->codec();

@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "render/frame-writer.h"
+#include "render/render-job.h"
 #include "render/renderer.h"
 #include "viewer/orbit-camera.h"
 #include "viewer/view-scene.h"
@@ -15,13 +16,6 @@ namespace {
 
 using render::frame_output;
 using render::frame_writer;
-
-void draw_into(render::renderer & r, const render::scene & s, std::vector<frame_writer *> writers) {
-    std::vector<uint8_t> rgba;
-    r.draw(s);
-    r.read_rgba(rgba);
-    for (size_t k = 0; k < writers.size(); ++k) writers[k]->submit(k + 1 < writers.size() ? std::vector<uint8_t>(rgba) : std::move(rgba));
-}
 
 std::string outputs_list(const offline_result & r) {
     std::string s;
@@ -66,18 +60,18 @@ offline_result render_offline(const viewer_state & in, const std::string & out_d
     if (opt.still) {
         res.still = (dir / "still.png").string();
         frame_writer w(frame_output{frame_output::kind::png_file, res.still, 0, 0}, opt.width, opt.height);
-        draw_into(r, view_scene(s, c, opt.width, opt.height), {&w});
+        frame_writer * const still[] = {&w};
+        render::draw_to_writers(r, view_scene(s, c, opt.width, opt.height), still);
         w.finish();
     }
     if (!seq.empty()) {
         std::vector<frame_writer *> ws;
         for (auto & w : seq) ws.push_back(w.get());
-        for (int f = 0; f < c.frames; ++f) {
+        auto scene_at = [&](int f) {
             s.timeline.frame = f;
-            draw_into(r, view_scene(s, c, opt.width, opt.height), ws);
-            if (opt.on_frame) opt.on_frame(f + 1, c.frames);
-        }
-        for (auto & w : seq) w->finish();
+            return view_scene(s, c, opt.width, opt.height);
+        };
+        render::render_frames(r, c.frames, scene_at, ws, opt.on_frame);
         res.frames = c.frames;
     }
     res.message = format("no display: rendered the view headlessly into %s (%s)", out_dir.c_str(), outputs_list(res).c_str());
