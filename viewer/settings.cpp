@@ -1,6 +1,9 @@
 // Recent files and the window size (see settings.h).
 #include "viewer/settings.h"
 
+#include "engine/core/atomic-file.h"
+#include "engine/core/error.h"
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -26,10 +29,14 @@ void save_settings(const std::string & dir, const viewer_settings & s) {
     if (dir.empty()) return;
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
-    std::ofstream recent(dir + "/recent-files.txt");
-    for (const auto & f : s.recent_files) recent << f << '\n';
-    std::ofstream size(dir + "/window.txt");
-    size << s.width << ' ' << s.height << '\n';
+    std::string recent;
+    for (const auto & f : s.recent_files) recent += f + '\n';
+    // Settings are a convenience: a read-only config folder must not stop the viewer from closing.
+    try {
+        write_file_atomically(dir + "/recent-files.txt", recent);
+        write_file_atomically(dir + "/window.txt", std::to_string(s.width) + ' ' + std::to_string(s.height) + '\n');
+    } catch (const mdmp::error &) {
+    }
 }
 
 void add_recent(std::vector<std::string> & recent, const std::string & path) {

@@ -1,5 +1,7 @@
 #include "viewer/ui-script.h"
 
+#include "engine/core/atomic-file.h"
+
 #include "engine/core/error.h"
 #include "viewer/timeline.h"
 
@@ -257,11 +259,7 @@ void set_predict(predict_state & p, const json & v) {
     if (v.contains("prefix_start")) p.prefix_start = v["prefix_start"].get<int>();
 }
 
-void write_json(const std::string & path, const json & j) {
-    std::ofstream f(path);
-    f << j.dump(2) << "\n";
-    if (!f) mdmp::fail("%s: cannot write the state", path.c_str());
-}
+void write_json(const std::string & path, const json & j) { write_file_atomically(path, j.dump(2) + "\n"); }
 
 } // namespace
 
