@@ -132,5 +132,12 @@ inline gl_vertex_array make_vertex_array(const gl_api & g) { GLuint id = 0; g.Ge
 inline gl_framebuffer make_framebuffer(const gl_api & g) { GLuint id = 0; g.GenFramebuffers(1, &id); return {&g, id}; }
 inline gl_renderbuffer make_renderbuffer(const gl_api & g) { GLuint id = 0; g.GenRenderbuffers(1, &id); return {&g, id}; }
 inline gl_texture make_texture(const gl_api & g) { GLuint id = 0; g.GenTextures(1, &id); return {&g, id}; }
+// For the bound GL_TEXTURE_2D: one texel per pixel, no filtering, no wrapping (glyph atlas, OIT targets).
+inline void set_nearest_clamp(const gl_api & g) {
+    g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    g.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+}
 
 } // namespace mdmp::render

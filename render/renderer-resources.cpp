@@ -192,10 +192,7 @@ bool renderer::make_oit_targets(std::string & why) {
     auto texture = [&](gl_texture & tex, GLenum internal, GLenum format) {
         tex = make_texture(gl_);
         gl_.BindTexture(GL_TEXTURE_2D, tex.id());
-        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-        gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+        set_nearest_clamp(gl_);
         gl_.TexImage2D(GL_TEXTURE_2D, 0, GLint(internal), t.width, t.height, 0, format, GL_HALF_FLOAT, nullptr);
         gl_.BindTexture(GL_TEXTURE_2D, 0);
     };

@@ -44,10 +44,7 @@ text_layer::text_layer(const gl_api & gl, bool gles, const std::string & font_pa
     shelf_x_ = 3;
     atlas_ = make_texture(gl_);
     gl_.BindTexture(GL_TEXTURE_2D, atlas_.id());
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
-    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    set_nearest_clamp(gl_);
     check_gl(gl_, "creating the text layer");
 }
 
