@@ -5,6 +5,8 @@
 
 namespace mdmp {
 
+inline constexpr int max_reps = 1000; // --reps of predict, sample and view
+
 int cmd_info(int argc, char ** argv);     // app/info-command.cpp
 int cmd_convert(int argc, char ** argv);  // app/convert-command.cpp
 int cmd_predict(int argc, char ** argv);  // app/predict-command.cpp

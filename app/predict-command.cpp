@@ -22,8 +22,6 @@ namespace mdmp {
 
 namespace {
 
-constexpr int max_reps = 1000;
-
 std::string steps_text(int step, int steps, int reps) { return format("step %d/%d, %d repetition%s", step, steps, reps, reps == 1 ? "" : "s"); }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }

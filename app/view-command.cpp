@@ -18,7 +18,7 @@ const option_table & view_options() {
         .options = {
             {.name = "model", .type = t::string, .value_name = "M.safetensors", .help = "model for predictions", .default_help = "the built-in model"},
             {.name = "text", .type = t::string, .value_name = "T", .help = "text prompt of the first prediction"},
-            {.name = "reps", .type = t::integer, .default_text = "10", .min = 1, .max = 1000, .value_name = "R", .help = "repetitions of the first prediction"},
+            {.name = "reps", .type = t::integer, .default_text = "10", .min = 1, .max = max_reps, .value_name = "R", .help = "repetitions of the first prediction"},
             {.name = "seed", .type = t::integer, .default_text = "10", .min = 0, .value_name = "S", .help = "noise seed of the first prediction"},
             {.name = "headless", .help = "no window: render the view into --out (as without a display)"},
             {.name = "out", .type = t::string, .default_text = "mdmp-view", .value_name = "DIR", .help = "where the headless view goes (view.mp4, frames/, still.png)"},
