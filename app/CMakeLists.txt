@@ -7,7 +7,7 @@ target_compile_definitions(mdmp PRIVATE MDMP_VERSION="${PROJECT_VERSION}")
 # The renderer's command lives in render-command.cpp beside main.cpp.
 if(TARGET mdmp_render)
   target_sources(mdmp PRIVATE render-command.cpp)
-  target_link_libraries(mdmp PRIVATE mdmp_render)
+  target_link_libraries(mdmp PRIVATE mdmp_render mdmp_script)
   target_compile_definitions(mdmp PRIVATE MDMP_HAVE_RENDER=1)
 endif()
 

@@ -13,6 +13,7 @@
 #ifdef MDMP_HAVE_RENDER
 #include "render/render-job.h"
 int cmd_render(int argc, char ** argv); // app/render-command.cpp: `mdmp render`
+const mdmp::option_table & render_script_options(); // its script form
 #endif
 
 #ifndef MDMP_VERSION
@@ -38,13 +39,17 @@ struct command {
     const char * help;
     int (*run)(int, char **);
     const option_table & (*options)();
+    const option_table & (*more_options)() = nullptr; // a second form of the command (mdmp render SCRIPT.json)
 };
+
+std::string command_usage(const struct command & c);
 
 const command commands[] = {
     {"info", "describe a model (or the built-in one), results or motion file", cmd_info, info_options},
     {"convert", "convert motion between BVH, joint positions and HumanML3D features", cmd_convert, convert_options},
 #ifdef MDMP_HAVE_RENDER
-    {"render", "render a results file to PNG frames, an MP4, a still or a strip (headless)", ::cmd_render, render::render_job_options},
+    {"render", "render a results file, or a JSON script of panels and outputs, to PNG frames, MP4s, strips (headless)", ::cmd_render,
+     render::render_job_options, ::render_script_options},
 #endif
     {"predict", "predict futures with uncertainty from an observed motion -> results.npz", cmd_predict, predict_options},
 #ifdef MDMP_HAVE_VIEWER
@@ -53,6 +58,8 @@ const command commands[] = {
     {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample, sample_options},
     {"help", "list the commands, or 'mdmp help COMMAND' for one command's options", cmd_help, help_options},
 };
+
+std::string command_usage(const command & c) { return usage_text(c.options()) + (c.more_options ? "\n" + usage_text(c.more_options()) : ""); }
 
 const command * find_command(const std::string & name) {
     for (const auto & c : commands)
@@ -75,7 +82,7 @@ int cmd_help(int argc, char ** argv) {
     }
     const command * c = find_command(v.args[0]);
     if (!c) fail_usage("unknown command '%s' (see 'mdmp help')", v.args[0].c_str());
-    std::printf("%s", usage_text(c->options()).c_str());
+    std::printf("%s", command_usage(*c).c_str());
     return exit_success;
 }
 
@@ -107,16 +114,25 @@ int main(int argc, char ** argv) {
         return exit_usage;
     }
     if (asks_for_help(argc, argv)) {
-        std::printf("%s", usage_text(c->options()).c_str());
+        std::printf("%s", command_usage(*c).c_str());
         return exit_success;
     }
+    // One line per error; a script reports every wrong field at once.
+    auto print_error = [&](const char * what) {
+        const std::string m = what;
+        for (size_t a = 0; a <= m.size();) {
+            const size_t b = std::min(m.find('\n', a), m.size());
+            std::fprintf(stderr, "mdmp %s: error: %s\n", c->name, m.substr(a, b - a).c_str());
+            a = b + 1;
+        }
+    };
     try {
         return c->run(argc, argv);
     } catch (const usage_error & e) {
-        std::fprintf(stderr, "mdmp %s: error: %s\n", c->name, e.what());
+        print_error(e.what());
         return exit_usage;
     } catch (const std::exception & e) {
-        std::fprintf(stderr, "mdmp %s: error: %s\n", c->name, e.what());
+        print_error(e.what());
         return exit_failure;
     }
 }

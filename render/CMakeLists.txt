@@ -36,6 +36,7 @@ add_library(mdmp_render STATIC
   png-encoder.cpp
   build-scene.cpp
   render-job.cpp
+  canvas.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp
 )
 target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})

@@ -65,6 +65,8 @@ std::array<int, J> joint_chain_table() {
     return t;
 }
 
+} // namespace
+
 vec3 preset_direction(camera_mode m) {
     switch (m) {
     case camera_mode::front: return normalize({0, 0.18f, 1});
@@ -74,12 +76,13 @@ vec3 preset_direction(camera_mode m) {
     }
 }
 
-// Distance at which a sphere of radius r fills the narrower field of view with a margin.
 float fit_distance(float r, float fov_y_deg, float aspect) {
     const float half_y = fov_y_deg * std::numbers::pi_v<float> / 360.0f;
     const float half_x = std::atan(std::tan(half_y) * aspect);
     return 1.06f * r / std::sin(std::min(half_y, half_x));
 }
+
+namespace {
 
 // Camera looking along -dir at the centre of `pts`, as close as it can be with every point inside the
 // view (a 6 % margin): tighter than a bounding sphere when the points spread along one direction.
@@ -107,18 +110,19 @@ camera_desc fit_points(const std::vector<vec3> & pts, vec3 dir, vec3 up, float f
     return cam;
 }
 
-// Exponentially smoothed root (x, z), computed from frame 0 so any frame is reproducible on its own.
+} // namespace
+
 vec3 follow_target(const clip & c, const scene_options & opt, int frame) {
+    // The highlighted skeleton's root; the ground truth's where no prediction is drawn.
     vec3 t{};
     for (int f = 0; f <= frame; ++f) {
-        const pose_22 h = highlighted_joints(c, opt, f);
-        const vec3 root{h[0][0], c.bound_center[1], h[0][2]};
+        const bool gt = !opt.show_highlight && f < c.r.gt_frames;
+        const vec3 r = gt ? joint_at(c.r.gt_xyz, size_t(f), 0) : highlighted_joints(c, opt, f)[0];
+        const vec3 root{r[0], c.bound_center[1], r[2]};
         t = f == 0 ? root : t + (root - t) * 0.12f;
     }
     return t;
 }
-
-} // namespace
 
 skeleton_draw skeleton_22(const pose_22 & joints, const chain_palette & colors, float joint_radius_m, float bone_radius_m, bool detailed) {
     static const std::array<int, J> chain_of = joint_chain_table();
@@ -339,7 +343,7 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
         if (!observed) pred.push_back(h[0]);
         add_trail(s, obs, y, observed_palette[2]);
         add_trail(s, gt, y, gt_palette[2]);
-        if (!observed) add_trail(s, pred, y, pred_palette[2]);
+        if (!observed && opt.show_highlight) add_trail(s, pred, y, pred_palette[2]);
     }
     // Ghosts: earlier frames of the main skeleton, paler with age.
     for (int g = opt.ghosts; g >= 1; --g) {
@@ -359,8 +363,8 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
                 if (k == opt.rep) continue;
                 s.skeletons.push_back(skeleton_22(rep_pose(c, k, frame), pale(pred_palette, 0.62f), 0.0f, 0.013f, false));
             }
-        s.skeletons.push_back(skeleton_22(h, pred_palette));
-        if (opt.zones != zone_stat::none) {
+        if (opt.show_highlight) s.skeletons.push_back(skeleton_22(h, pred_palette));
+        if (opt.show_highlight && opt.zones != zone_stat::none) {
             const std::vector<int> zj = opt.zone_joints.empty() ? std::vector<int>(skeleton::default_zone_joints.begin(), skeleton::default_zone_joints.end()) : opt.zone_joints;
             for (int j : zj) {
                 const float rad = zone_radius(c, opt, frame, j);
@@ -395,6 +399,27 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
     return s;
 }
 
+namespace {
+
+// The side of the motion, not of the world: perpendicular to the main direction of travel of the
+// keyframes' roots on the floor, seen from where time runs left to right. `fallback` when it hardly travels.
+vec3 side_of_travel(const std::vector<vec3> & roots, vec3 up, vec3 fallback) {
+    double mx = 0, mz = 0, sxx = 0, sxz = 0, szz = 0;
+    const double m = double(roots.size());
+    for (const vec3 & r : roots) mx += r[0] / m, mz += r[2] / m;
+    for (const vec3 & r : roots) {
+        const double x = r[0] - mx, z = r[2] - mz;
+        sxx += x * x, sxz += x * z, szz += z * z;
+    }
+    if (sxx + szz <= 0.04 * m) return fallback; // travels less than ~20 cm
+    const double a = 0.5 * std::atan2(2.0 * sxz, sxx - szz);
+    float vx = float(-std::sin(a)), vz = float(std::cos(a));
+    if (dot(roots.back() - roots.front(), cross(up, vec3{vx, 0, vz})) < 0) vx = -vx, vz = -vz;
+    return normalize({vx, 0.18f, vz});
+}
+
+} // namespace
+
 scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
     if (n < 1) fail("strip %d: expected at least one keyframe", n);
     scene_options opt = opt_in;
@@ -402,50 +427,69 @@ scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
     scene s;
     base_scene(s, c, opt, make_camera(c, opt, 0));
     n = std::min(n, c.frames);
-    std::vector<vec3> drawn; // the camera frames the keyframes, not every repetition's whole path
+    // Each keyframe's skeletons (the observed pose, or the ground truth and the prediction) as one group,
+    // laid out side by side along the view's right axis, so every track of every keyframe stays in view
+    // however far the prediction wanders from the truth: a strip shows poses in time, not places.
+    struct group {
+        size_t first = 0, count = 0;
+        vec3 ref{};
+    };
+    std::vector<group> groups;
+    std::vector<vec3> roots;
     for (int i = 0; i < n; ++i) {
         const int f = n == 1 ? 0 : int(std::lround(double(i) * (c.frames - 1) / double(n - 1)));
         const float fade = 0.55f * (1.0f - float(i + 1) / float(n)); // earlier keyframes paler
         const bool observed = f < c.r.prefix_frames;
-        if (f < c.r.gt_frames && opt.show_gt)
+        const bool has_gt = f < c.r.gt_frames;
+        group g{s.skeletons.size(), 0, {}};
+        if (has_gt && (opt.show_gt || observed))
             s.skeletons.push_back(skeleton_22(pose(c.r.gt_xyz, size_t(f)), pale(observed ? observed_palette : gt_palette, fade)));
-        if (!observed || f >= c.r.gt_frames)
+        if ((!observed || !has_gt) && opt.show_highlight)
             s.skeletons.push_back(skeleton_22(highlighted_joints(c, opt, f), pale(pred_palette, fade)));
+        g.count = s.skeletons.size() - g.first;
+        if (g.count == 0) continue;
+        g.ref = s.skeletons[g.first].joints[0];
+        roots.push_back(g.ref);
+        groups.push_back(g);
     }
-    for (const skeleton_draw & k : s.skeletons)
-        for (const vec3 & p : k.joints) drawn.push_back(p);
-    if (!drawn.empty()) {
+    if (!groups.empty()) {
         const camera_desc base = s.camera;
         vec3 dir = normalize(base.eye - base.target);
-        if (opt.camera == camera_mode::side) {
-            // Side of the motion, not of the world: perpendicular to the main direction of travel of
-            // the keyframes' roots (on the floor), so the figures line up across the strip.
-            double mx = 0, mz = 0, sxx = 0, sxz = 0, szz = 0;
-            const double m = double(s.skeletons.size());
-            for (const skeleton_draw & k : s.skeletons) mx += k.joints[0][0] / m, mz += k.joints[0][2] / m;
-            for (const skeleton_draw & k : s.skeletons) {
-                const double x = k.joints[0][0] - mx, z = k.joints[0][2] - mz;
-                sxx += x * x, sxz += x * z, szz += z * z;
-            }
-            if (sxx + szz > 0.04 * m) { // travels more than ~20 cm: else keep the preset side
-                const double a = 0.5 * std::atan2(2.0 * sxz, sxx - szz); // main axis angle in the xz plane
-                float vx = float(-std::sin(a)), vz = float(std::cos(a)); // perpendicular to it
-                // The side from which time runs left to right: the first keyframe's root on the left.
-                const vec3 travel = s.skeletons.back().joints[0] - s.skeletons.front().joints[0];
-                if (dot(travel, cross(base.up, vec3{vx, 0, vz})) < 0) vx = -vx, vz = -vz;
-                dir = normalize({vx, 0.18f, vz});
-            }
+        if (opt.camera == camera_mode::side) dir = side_of_travel(roots, base.up, dir);
+        const vec3 right = normalize(vec3{cross(base.up, dir)[0], 0, cross(base.up, dir)[2]});
+        const vec3 depth = normalize(vec3{dir[0], 0, dir[2]});
+        if (length(cross(base.up, dir)) > 1e-3f && opt.camera != camera_mode::top) {
+            // Every skeleton at its own place in the row: the ground truth, then the prediction, keyframe
+            // after keyframe (closer within a keyframe than between keyframes), each root at the first's depth.
+            float x = 0;
+            bool first = true;
+            for (const group & g : groups)
+                for (size_t k = g.first; k < g.first + g.count; ++k) {
+                    skeleton_draw & sk = s.skeletons[k];
+                    const vec3 root = sk.joints[0];
+                    float lo = 1e30f, hi = -1e30f;
+                    for (const vec3 & p : sk.joints) lo = std::min(lo, dot(p - root, right)), hi = std::max(hi, dot(p - root, right));
+                    if (!first) x += -lo + (k == g.first ? 0.22f : 0.04f);
+                    first = false;
+                    const vec3 shift = right * (x - dot(root - groups[0].ref, right)) + depth * (-dot(root - groups[0].ref, depth));
+                    for (vec3 & p : sk.joints) p = p + shift;
+                    x += hi;
+                }
         }
+        std::vector<vec3> drawn;
+        for (const skeleton_draw & k : s.skeletons)
+            for (const vec3 & p : k.joints) drawn.push_back(p);
         s.camera = fit_points(drawn, dir, base.up, base.fov_y_deg, float(opt.width) / float(opt.height));
         // Keep room above the figures for the two text lines.
         if (opt.text) s.camera.eye = s.camera.target + (s.camera.eye - s.camera.target) * 1.25f;
+        s.floor.center = {s.camera.target[0], c.floor_y, s.camera.target[2]};
     }
     s.floor.contact_shadows = false;
     if (opt.text) {
         const float px = std::max(float(opt.height) / 28.0f, 10.0f);
         s.texts.push_back({c.r.text.empty() ? "(no text prompt)" : "\u201c" + c.r.text + "\u201d", text_anchor::top_left, 0, px * 1.1f});
-        s.texts.push_back({mdmp::format("%d keyframes over %.2f s; grey: observed, orange: predicted%s", n,
-                                        double(float(c.frames) / c.r.fps), c.r.gt_frames > 0 ? ", blue: ground truth" : ""),
+        s.texts.push_back({mdmp::format("%d keyframes over %.2f s, left to right; grey: observed, orange: predicted%s", n,
+                                        double(float(c.frames) / c.r.fps), c.r.gt_frames > 0 && opt.show_gt ? ", blue: ground truth" : ""),
                            text_anchor::top_left, 1, px * 0.8f});
     }
     return s;

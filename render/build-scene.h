@@ -40,6 +40,7 @@ struct scene_options {
     int rep = -1;                          // highlighted repetition; -1: the mean over repetitions
     bool show_reps = true;                 // all repetitions, faint
     bool show_gt = true;
+    bool show_highlight = true;            // the highlighted skeleton (mean or --rep), its trail and zones
     bool trails = true;                    // root trajectories on the floor
     bool highlight_outside = true;         // zone turns red when the GT joint lies outside it
     int ghosts = 0;                        // earlier frames drawn paler (stop-motion look)
@@ -71,6 +72,13 @@ scene strip_scene(const clip & c, const scene_options & opt, int n_keyframes);
 // colour (grey while observed, orange from the prefix frame on) and the other word dimmed.
 inline constexpr const char * phase_tag_text = "observed | predicted";
 text_overlay phase_tag(bool observed, float size_px);
+
+// The framing parts of the cameras, for callers that place their own (scripted keyframes): the view
+// direction of a preset (towards the camera), the distance at which a sphere of radius r fills the
+// narrower field of view with a margin, and the smoothed root the follow camera aims at.
+vec3 preset_direction(camera_mode m);
+float fit_distance(float r, float fov_y_deg, float aspect);
+vec3 follow_target(const clip & c, const scene_options & opt, int frame);
 
 // The highlighted skeleton (mean or chosen repetition) at a frame.
 pose_22 highlighted_joints(const clip & c, const scene_options & opt, int frame);

@@ -80,11 +80,14 @@ frame_writer::~frame_writer() {
     }
 }
 
-void frame_writer::submit(std::vector<uint8_t> && rgba) {
+void frame_writer::submit(std::vector<uint8_t> && rgba) { submit(std::move(rgba), submitted_); }
+
+void frame_writer::submit(std::vector<uint8_t> && rgba, int index) {
     std::unique_lock<std::mutex> lk(mu_);
     cv_.wait(lk, [&] { return queue_.size() < 2 * workers_.size() + 1 || error_; });
     if (error_) std::rethrow_exception(error_);
-    queue_.push_back({std::move(rgba), submitted_++});
+    submitted_ = index + 1;
+    queue_.push_back({std::move(rgba), index});
     lk.unlock();
     cv_.notify_all();
 }
@@ -129,8 +132,8 @@ void frame_writer::write(job & j, worker_state & w) {
         w.png.encode(w.bgr, w.file);
         std::string path = out_.path;
         if (out_.what == frame_output::kind::png_sequence) {
-            char name[32];
-            std::snprintf(name, sizeof name, "frame_%05d.png", out_.first_index + index);
+            char name[256];
+            std::snprintf(name, sizeof name, out_.pattern.c_str(), out_.first_index + index);
             path = (fs::path(out_.path) / name).string();
         }
         write_file_atomically(path, w.file);

@@ -30,6 +30,7 @@ struct frame_output {
     float fps = float(default_fps); // video only
     int first_index = 0;        // number of the first PNG of a sequence
     int workers = 1;            // encoding threads for PNG sequences (videos: always 1)
+    std::string pattern = "frame_%05d.png"; // PNG sequence file names: one printf integer conversion
 };
 
 class png_encoder;
@@ -44,6 +45,8 @@ public:
     // Queues one frame (width*height*4 bytes RGBA, top row first, as renderer::read_rgba gives it); blocks while 2 frames per worker are pending.
     // Throws the worker's error if it has failed.
     void submit(std::vector<uint8_t> && rgba);
+    // The same for frame `index` of a sequence (frames may be skipped: a resumed render); videos take frames in order.
+    void submit(std::vector<uint8_t> && rgba, int index);
     void finish();
     int frames_written() const { return written_.load(); }
     const std::string & codec() const { return codec_; } // "avc1" or "mp4v" for videos

@@ -18,6 +18,8 @@ namespace {
 std::span<const uint8_t> between(const uint8_t * b, const uint8_t * e) { return {b, size_t(e - b)}; }
 } // namespace
 
+std::span<const uint8_t> builtin_model_bytes() { return between(mdmp_builtin_model_begin, mdmp_builtin_model_end); }
+
 bool have_builtin_model() { return !between(mdmp_builtin_model_begin, mdmp_builtin_model_end).empty(); }
 
 mdmp_model load_model_or_builtin(const std::string & path) {
