@@ -165,7 +165,7 @@ panel_spec read_panel(const json & j, const std::string & p, issues & errs, cons
         } else {
             object_reader zo(z, o.at("zones"), errs, {"stat", "scale", "joints"});
             pn.zones = render::parse_zone_stat(zo.choice("stat", zone_stats, "mode_divergence"));
-            pn.zone_scale = float(zo.number("scale", 2, {.min = 0, .max = 100, .min_exclusive = true}));
+            pn.zone_scale = float(zo.number("scale", 2, {.min = 0, .min_exclusive = true}));
             if (const json * js = zo.get("joints")) {
                 if (!js->is_array()) errs.add(zo.at("joints"), mdmp::format("expected an array of joint indices, got %s", json_kind(*js)));
                 else
@@ -364,13 +364,15 @@ void layout_panels(script & s, object_reader & lay, issues & errs) {
 
 } // namespace
 
-script parse_script(const json & j, const std::string & file, const std::string & folder) {
+script parse_script(const json & j, const std::string & file, const std::string & folder, double scale) {
     issues errs;
     script s;
     s.file = file;
     s.folder = folder;
     object_reader top(&j, "", errs, {"$schema", "size", "fps", "msaa", "inputs", "layout", "panels", "cameras", "timeline", "overlays", "outputs"});
     read_size(top.get("size"), top.at("size"), errs, s.width, s.height);
+    auto scaled = [scale](int px) { return px <= 0 ? px : std::clamp(int(std::lround(px * scale)), render::min_image_size, render::max_image_size); };
+    s.width = scaled(s.width), s.height = scaled(s.height);
     s.fps = float(top.number("fps", 20, {.min = 1, .max = 1000}));
     s.msaa = int(top.integer("msaa", -1, {.min = -1, .max = 16}));
 
@@ -426,6 +428,7 @@ script parse_script(const json & j, const std::string & file, const std::string 
 
     if (const json * os = top.get("outputs"); os && os->is_array() && !os->empty()) {
         for (size_t i = 0; i < os->size(); ++i) s.outputs.push_back(read_output((*os)[i], "/outputs/" + std::to_string(i), errs, std::max<int>(1, int(s.panels.size()))));
+        for (output_spec & o : s.outputs) o.width = scaled(o.width), o.height = scaled(o.height);
     } else if (top.ok()) {
         errs.add("/outputs", os ? "expected a non-empty array of outputs" : "missing: what to write (video, png, strip, contact-sheet)");
     }
@@ -485,8 +488,8 @@ std::vector<std::string> expand_batch_inputs(const json & list, const std::strin
 
 } // namespace
 
-std::vector<batch_item> read_script_json(const json & j, const std::string & file, const std::string & folder) {
-    if (!j.is_object() || !j.contains("batch")) return {batch_item{.name = "", .input = "", .error = "", .s = parse_script(j, file, folder)}};
+std::vector<batch_item> read_script_json(const json & j, const std::string & file, const std::string & folder, double scale) {
+    if (!j.is_object() || !j.contains("batch")) return {batch_item{.name = "", .input = "", .error = "", .s = parse_script(j, file, folder, scale)}};
     const json & b = j["batch"];
     if (!b.is_object()) throw mdmp::error(file + ": /batch: expected an object with \"inputs\"");
     for (auto it = b.begin(); it != b.end(); ++it)
@@ -502,7 +505,7 @@ std::vector<batch_item> read_script_json(const json & j, const std::string & fil
         it.name = std::filesystem::path(inputs[i]).stem().string();
         const json sj = substitute(tmpl, {{"{name}", it.name}, {"{input}", it.input}, {"{index}", std::to_string(i)}});
         try {
-            it.s = parse_script(sj, file + " [" + it.name + "]", folder);
+            it.s = parse_script(sj, file + " [" + it.name + "]", folder, scale);
         } catch (const mdmp::error & e) {
             it.error = e.what();
         }
@@ -511,7 +514,7 @@ std::vector<batch_item> read_script_json(const json & j, const std::string & fil
     return items;
 }
 
-std::vector<batch_item> read_script_file(const std::string & path) {
+std::vector<batch_item> read_script_file(const std::string & path, double scale) {
     std::ifstream f(path, std::ios::binary);
     if (!f) throw mdmp::error(path + ": cannot open the script");
     std::stringstream ss;
@@ -529,7 +532,7 @@ std::vector<batch_item> read_script_file(const std::string & path) {
         throw mdmp::error(mdmp::format("%s:%zu:%zu: not valid JSON", path.c_str(), line, col));
     }
     std::string folder = std::filesystem::path(path).parent_path().string();
-    return read_script_json(j, path, folder);
+    return read_script_json(j, path, folder, scale);
 }
 
 } // namespace mdmp::script

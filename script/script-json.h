@@ -21,10 +21,11 @@ inline constexpr long long max_output_frames = 200000; // about 2.8 hours at 20 
 // with "{name}", "{input}" and "{index}" substituted in the template's strings. An item whose script is
 // wrong carries its error and no script; a wrong plain script (or a wrong batch form) throws
 // mdmp::error with one line per error.
-std::vector<batch_item> read_script_file(const std::string & path);
-std::vector<batch_item> read_script_json(const nlohmann::json & j, const std::string & file, const std::string & folder);
+// `scale` multiplies every size in pixels (previews, tests): 0.5 renders a 1920x1080 script at 960x540.
+std::vector<batch_item> read_script_file(const std::string & path, double scale = 1);
+std::vector<batch_item> read_script_json(const nlohmann::json & j, const std::string & file, const std::string & folder, double scale = 1);
 
 // One script from its JSON (after any batch substitution). Throws mdmp::error, one line per error.
-script parse_script(const nlohmann::json & j, const std::string & file, const std::string & folder);
+script parse_script(const nlohmann::json & j, const std::string & file, const std::string & folder, double scale = 1);
 
 } // namespace mdmp::script

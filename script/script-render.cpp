@@ -105,6 +105,10 @@ void check_outputs(const script & s, const render_options & o, issues & errs) {
                 if (!fs::is_directory(path)) fail("%s: cannot create the folder: %s", path.c_str(), ec.message().c_str());
                 check_writable((fs::path(path) / png_name(out, 0)).string());
             } else {
+                if (const fs::path parent = fs::path(path).parent_path(); !parent.empty()) {
+                    std::error_code ec;
+                    fs::create_directories(parent, ec);
+                }
                 check_writable(path);
             }
         } catch (const mdmp::error & e) {

@@ -22,8 +22,8 @@ namespace mdmp::script {
 struct render_options {
     std::string out_dir{};            // outputs are relative to it ("": the current folder)
     bool resume = false;            // keep the frames (and single images) already complete
-    input_options inputs;           // prediction cache, threads
-    render::egl_options egl;
+    input_options inputs{};         // prediction cache, threads
+    render::egl_options egl{};
 };
 
 struct render_callbacks {

@@ -92,6 +92,11 @@ if(TARGET mdmp_render AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/render/CMakeLists.t
   add_subdirectory(render)
 endif()
 
+# Scripted renders (mdmp render SCRIPT.json).
+if(TARGET mdmp_script)
+  add_subdirectory(script)
+endif()
+
 # The viewer: its logic without a window, and mdmp view in a window under Xvfb.
 if(TARGET mdmp_viewer_core)
   add_subdirectory(viewer)
