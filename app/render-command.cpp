@@ -47,7 +47,7 @@ int render_one_script(int argc, char ** argv) {
     o.inputs.threads = int(v.integer("threads"));
     o.egl.platform = v.text("egl-platform");
 
-    std::vector<script::batch_item> items = script::read_script_file(v.args[0]);
+    std::vector<script::batch_item> items = script::read_script_file(v.args[0], v.number("scale"));
     const bool batch = items.size() > 1 || !items[0].input.empty();
     if (v.given("shard") && !batch) fail_usage("--shard splits a batch; %s is a plain script", v.args[0].c_str());
     int failed = 0, done = 0;
@@ -116,6 +116,7 @@ const option_table & render_script_options() {
             {.name = "resume", .help = "keep the frames and images a previous (interrupted) run completed"},
             {.name = "shard", .type = t::string, .value_name = "I/N", .help = "of a batch, render items I, I+N, I+2N, ... (0 <= I < N)"},
             {.name = "check", .help = "check the script and its files, render nothing"},
+            {.name = "scale", .type = t::number, .default_text = "1", .min = 0.05, .max = 4, .value_name = "F", .help = "multiply every size in pixels by F (0.25: a quick preview)"},
             {.name = "cache", .type = t::string, .value_name = "DIR", .help = "the prediction cache", .default_help = "$MDMP_CACHE or ~/.cache/mdmp/predictions"},
             {.name = "no-cache", .help = "run every prediction, keep none"},
             {.name = "threads", .type = t::integer, .default_text = "0", .min = 0, .value_name = "N", .help = "compute threads for predictions (0: all cores)"},

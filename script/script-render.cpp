@@ -235,6 +235,15 @@ render_report render_script(script s, const render_options & o, const render_cal
     const output_spec cache_spec{.what = output_spec::kind::png, .path = cache_dir};
     auto png_path_of = [&](const output_spec & out, int i) { return (fs::path(output_path(o, out.path)) / png_name(out, i)).string(); };
 
+    // What a killed run left under temporary names goes; its complete frames stay for --resume.
+    std::vector<std::string> folders;
+    for (const output_spec & out : s.outputs) {
+        const fs::path p(output_path(o, out.path));
+        folders.push_back(out.what == output_spec::kind::png ? p.string() : (p.has_parent_path() ? p.parent_path().string() : "."));
+    }
+    if (!cache_dir.empty()) folders.push_back(cache_dir);
+    for (const std::string & f : folders) remove_stale_temporaries(f);
+
     if (cb.on_stage) cb.on_stage("rendering");
     render::egl_context ctx = render::egl_context::create(o.egl);
     const render::gl_caps caps = ctx.caps();

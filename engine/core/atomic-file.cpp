@@ -3,7 +3,9 @@
 #include "engine/core/error.h"
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <cstring>
 #include <unistd.h>
 
@@ -32,6 +34,25 @@ void write_file_atomically(const std::string & path, const std::string & bytes) 
         std::remove(tmp.c_str());
         fail("%s: cannot rename the finished file into place: %s", path.c_str(), std::strerror(e));
     }
+}
+
+int remove_stale_temporaries(const std::string & dir) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    int removed = 0;
+    for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+        const std::string name = it->path().filename().string();
+        const size_t at = name.rfind(".tmp-");
+        if (at == std::string::npos) continue;
+        std::string pid_text = name.substr(at + 5);
+        if (pid_text.size() > 4 && pid_text.compare(pid_text.size() - 4, 4, ".mp4") == 0) pid_text.resize(pid_text.size() - 4);
+        if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
+        const pid_t pid = pid_t(std::stol(pid_text));
+        if (pid <= 0 || ::kill(pid, 0) == 0 || errno != ESRCH) continue;
+        std::error_code rm;
+        if (fs::remove(it->path(), rm)) ++removed;
+    }
+    return removed;
 }
 
 } // namespace mdmp

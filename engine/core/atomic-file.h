@@ -11,4 +11,8 @@ void write_file_atomically(const std::string & path, const std::string & bytes);
 // fails early (before minutes of sampling or rendering) with "PATH: cannot write here: reason".
 void check_writable(const std::string & path);
 
+// Removes from `dir` the temporary files that a killed run of this program left behind (NAME.tmp-PID,
+// .NAME.tmp-PID.mp4) when process PID no longer runs; returns how many. Files of running processes stay.
+int remove_stale_temporaries(const std::string & dir);
+
 } // namespace mdmp

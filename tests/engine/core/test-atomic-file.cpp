@@ -83,3 +83,17 @@ TEST(AtomicFile, CheckWritableNamesThePathAndLeavesNothing) {
     fs::permissions(ro, fs::perms::owner_all);
     EXPECT_EQ(entries(ro), 0);
 }
+
+// What a killed run leaves under temporary names is removed; files of running processes and others stay.
+TEST(AtomicFile, StaleTemporariesOfDeadProcessesAreRemoved) {
+    temp_dir d;
+    const std::string mine = std::to_string(::getpid());
+    for (const char * n : {"frame_00003.png.tmp-999999999", ".v.tmp-999999999.mp4", "keep.tmp-notapid", "results.npz"}) write_bytes(d.file(n), "x");
+    write_bytes(d.file("frame_00004.png.tmp-" + mine), "x");
+    write_bytes(d.file(".w.tmp-" + mine + ".mp4"), "x");
+    EXPECT_EQ(remove_stale_temporaries(d.path.string()), 2);
+    EXPECT_FALSE(fs::exists(d.file("frame_00003.png.tmp-999999999")));
+    EXPECT_FALSE(fs::exists(d.file(".v.tmp-999999999.mp4")));
+    EXPECT_EQ(entries(d.path), 4);
+    EXPECT_EQ(remove_stale_temporaries(d.file("no-such-folder")), 0);
+}
