@@ -112,13 +112,18 @@ scene panel_scene(panel_clip & pc, const panel_spec & p, const frame_cue & cue, 
     const float px = std::max(12.0f, float(o.height) / 24.0f);
     const bool observed = f0 < c->r.prefix_frames;
     if (!p.title.empty()) s.texts.push_back({p.title, text_anchor::top_left, 0, px * 1.05f, ink, title_box});
-    if (c == &base && p.phase && base.r.prefix_frames > 0) s.texts.push_back(render::phase_tag(observed, px * 0.8f));
+    if (c == &base && p.phase && base.r.prefix_frames > 0) {
+        // Bottom right: narrow panels have no room for it beside the title.
+        text_overlay tag = render::phase_tag(observed, px * 0.8f);
+        tag.anchor = text_anchor::bottom_right;
+        s.texts.push_back(std::move(tag));
+    }
     if (c != &base) {
         s.texts.push_back({mdmp::format("denoising step %d / %d, repetition %d", cue.step + 1, cue.steps, cue.rep),
                            text_anchor::top_left, p.title.empty() ? 0 : 1, px * 0.8f, ink, title_box});
     } else if (p.mpjpe && o.show_highlight && !observed) {
         const float e = render::mpjpe_mm_at(base, o, f0);
-        if (e >= 0) s.texts.push_back({mdmp::format("MPJPE %.0f mm", double(e)), text_anchor::top_right, p.phase ? 1 : 0, px * 0.8f, ink, title_box});
+        if (e >= 0) s.texts.push_back({mdmp::format("MPJPE %.0f mm", double(e)), text_anchor::top_right, 0, px * 0.8f, ink, title_box});
     }
     return s;
 }
@@ -144,16 +149,20 @@ scene caption_bar_scene(const script & s, const frame_cue & cue, int frames, flo
         }
         std::string who = "grey: observed";
         if (gt) who += "   blue: ground truth";
-        if (mean || rep) who += mean && rep ? "   orange: prediction (mean or one repetition)" : mean ? "   orange: mean of the repetitions" : "   orange: one repetition";
-        if (reps) who += "   pale: every repetition";
+        if (mean || rep) who += mean && rep ? "   orange: prediction" : mean ? "   orange: mean" : "   orange: one repetition";
+        if (reps) who += "   pale: repetitions";
         if (zones)
-            who += stat == render::zone_stat::mode_divergence ? mdmp::format("   zones: %g\u00b7\u03c3 mode divergence", double(scale))
-                                                              : mdmp::format("   zones: %g\u00b7\u221au %s", double(scale), render::name_of(stat));
+            who += stat == render::zone_stat::mode_divergence ? mdmp::format("   zones: %g\u00b7\u03c3 (mode divergence)", double(scale))
+                                                              : mdmp::format("   zones: %g\u00b7\u221au (%s)", double(scale), render::name_of(stat));
         t.push_back({who, text_anchor::bottom_left, 0, px, muted});
     }
     if (s.frame_time) {
         const int f = int(std::floor(cue.clip_frame));
-        t.push_back({mdmp::format("frame %d / %d   %.2f s", f, frames, double(float(f) / fps)), text_anchor::bottom_right, 0, px, muted});
+        std::string when = mdmp::format("frame %d / %d   %.2f s", f, frames, double(float(f) / fps));
+        // DejaVu Sans averages about 0.55 em a character: above the legend where both do not fit one line.
+        const float chars = float(when.size() + (s.legend && !t.empty() ? t.back().text.size() : 0) + 4);
+        const int line = s.legend && chars * 0.55f * px > float(s.width) ? 1 : 0;
+        t.push_back({std::move(when), text_anchor::bottom_right, line, px, muted});
     }
     return text_scene(s.caption_bar, std::move(t));
 }

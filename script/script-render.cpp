@@ -326,7 +326,9 @@ render_report render_script(script s, const render_options & o, const render_cal
         render::scene_options so = pc.opt;
         so.width = w, so.height = h, so.text = true;
         so.camera = s.cameras[size_t(s.panels[size_t(out.panel)].camera)].preset;
-        r.draw(render::strip_scene(pc.clip, so, out.keyframes));
+        render::scene strip = render::strip_scene(pc.clip, so, out.keyframes);
+        if (!s.panels[size_t(out.panel)].title.empty() && !strip.texts.empty()) strip.texts[0].text = s.panels[size_t(out.panel)].title;
+        r.draw(strip);
         std::vector<uint8_t> px;
         r.read_rgba(px);
         const cv::Mat img(h, w, CV_8UC4, px.data());
