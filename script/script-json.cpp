@@ -421,7 +421,10 @@ script parse_script(const json & j, const std::string & file, const std::string 
     if (const json * t = top.get("timeline")) read_timeline(*t, "/timeline", errs, std::max<int>(1, int(s.panels.size())), s.timeline, 0);
     const bool any_caption = !s.captions.empty() || std::any_of(s.timeline.begin(), s.timeline.end(), [](const directive & d) { return !d.caption.empty(); });
     s.title_bar = s.title.empty() ? 0 : std::max(16, int(std::lround(s.height * 0.065)));
-    s.caption_bar = any_caption || s.legend || s.frame_time ? std::max(any_caption ? 40 : 18, int(std::lround(s.height * (any_caption ? 0.08 : 0.035)))) : 0;
+    // Room for the caption (1.55 lines) above the time and the legend (a line each, the time above the
+    // legend where they do not fit beside each other): script/panel-scene.cpp lays them out.
+    const double px = std::max(11.0, s.height * 0.0165);
+    s.caption_bar = any_caption || s.legend || s.frame_time ? int(std::lround(px * (any_caption ? 4.9 : 2.9))) : 0;
 
     object_reader lay(top.get("layout"), "/layout", errs, {"rows", "columns", "gap", "rects"});
     if (!s.panels.empty()) layout_panels(s, lay, errs);
