@@ -420,6 +420,8 @@ vec3 side_of_travel(const std::vector<vec3> & roots, vec3 up, vec3 fallback) {
 
 } // namespace
 
+constexpr float strip_fov_deg = 12.0f;
+
 scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
     if (n < 1) fail("strip %d: expected at least one keyframe", n);
     scene_options opt = opt_in;
@@ -476,10 +478,40 @@ scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
                     x += hi;
                 }
         }
-        std::vector<vec3> drawn;
-        for (const skeleton_draw & k : s.skeletons)
-            for (const vec3 & p : k.joints) drawn.push_back(p);
-        s.camera = fit_points(drawn, dir, base.up, base.fov_y_deg, float(opt.width) / float(opt.height));
+        const float aspect = float(opt.width) / float(opt.height);
+        auto fit = [&] {
+            std::vector<vec3> drawn;
+            for (const skeleton_draw & k : s.skeletons)
+                for (const vec3 & p : k.joints) drawn.push_back(p);
+            // A long lens: little perspective, so the row keeps its spacing on screen.
+            s.camera = fit_points(drawn, dir, base.up, strip_fov_deg, aspect);
+        };
+        fit();
+        // Perspective still widens the joints nearer the camera: push apart, on screen, what touches
+        // there, and frame again (converges in a few rounds).
+        for (int round = 0; round < 6 && s.skeletons.size() > 1; ++round) {
+            const mat4 vp = view_projection(s.camera, aspect);
+            const float w = float(opt.width);
+            std::vector<float> lo(s.skeletons.size(), 1e30f), hi(s.skeletons.size(), -1e30f);
+            for (size_t k = 0; k < s.skeletons.size(); ++k)
+                for (const vec3 & p : s.skeletons[k].joints) {
+                    float x = 0, y = 0;
+                    project(vp, p, opt.width, opt.height, x, y);
+                    lo[k] = std::min(lo[k], x), hi[k] = std::max(hi[k], x);
+                }
+            const float metres_per_px = 2.0f * std::tan(std::atan(std::tan(strip_fov_deg * std::numbers::pi_v<float> / 360.0f) * aspect)) *
+                                        length(s.camera.eye - s.camera.target) / w;
+            float push = 0;
+            bool moved = false;
+            for (size_t k = 1; k < s.skeletons.size(); ++k) {
+                const float need = hi[k - 1] + 0.01f * w - lo[k]; // at least 1 % of the width between figures
+                if (need > 0) push += need * metres_per_px * 1.1f, moved = true;
+                if (push > 0)
+                    for (vec3 & p : s.skeletons[k].joints) p = p + right * push;
+            }
+            if (!moved) break;
+            fit();
+        }
         // Keep room above the figures for the two text lines.
         if (opt.text) s.camera.eye = s.camera.target + (s.camera.eye - s.camera.target) * 1.25f;
         s.floor.center = {s.camera.target[0], c.floor_y, s.camera.target[2]};

@@ -79,6 +79,40 @@ TEST(RenderScene, StripFillsTheImageAndRunsLeftToRight) {
     }
 }
 
+// However far a prediction wanders (here: hidden straight behind the ground truth along the view), a
+// strip shows every track of every keyframe: each skeleton in its own place in the row, none covering another.
+TEST(RenderScene, StripShowsEveryTrackOfEveryKeyframe) {
+    demo_clip_options o;
+    o.frames = 60, o.reps = 2, o.prefix_frames = 10, o.bvh_path = "";
+    prediction_results r = make_demo_results(o);
+    for (int k = 0; k < r.reps; ++k)
+        for (int f = 0; f < r.frames; ++f)
+            for (int j = 0; j < 22; ++j)
+                for (int a = 0; a < 3; ++a)
+                    r.pred_xyz[((size_t(k) * r.frames + f) * 22 + j) * 3 + a] = r.gt_xyz[(size_t(f) * 22 + j) * 3 + a] - (a == 0 ? 1.5f : 0.0f);
+    for (camera_mode m : {camera_mode::side, camera_mode::front, camera_mode::three_quarter}) {
+        scene_options so;
+        so.width = 1600, so.height = 400, so.camera = m, so.text = false, so.show_reps = false;
+        const clip c = prepare_clip(r, "demo", so);
+        const scene s = strip_scene(c, so, 6);
+        // 6 keyframes: the observed first one alone, then the ground truth and the prediction of each.
+        ASSERT_EQ(s.skeletons.size(), 11u) << name_of(m);
+        const mat4 vp = view_projection(s.camera, 4.0f);
+        std::vector<std::pair<float, float>> spans;
+        for (const skeleton_draw & k : s.skeletons) {
+            float lo = 1e9f, hi = -1e9f;
+            for (const vec3 & p : k.joints) {
+                float x = 0, y = 0;
+                ASSERT_TRUE(project(vp, p, 1600, 400, x, y));
+                ASSERT_TRUE(x >= 0 && x <= 1600 && y >= 0 && y <= 400) << name_of(m);
+                lo = std::min(lo, x), hi = std::max(hi, x);
+            }
+            spans.push_back({lo, hi});
+        }
+        for (size_t i = 1; i < spans.size(); ++i) EXPECT_LT(spans[i - 1].second, spans[i].first + 2.0f) << name_of(m) << ": skeleton " << i << " covers the one before";
+    }
+}
+
 TEST(RenderErrors, BadInputGivesOneLineErrors) {
     auto message = [](auto && f) {
         try {
