@@ -60,9 +60,13 @@ void write_png(const std::string & path, const cv::Mat & bgr) {
     write_file_atomically(path, bytes);
 }
 
-int resolve_msaa(const script & s, const render::gl_caps & caps) {
+// Auto: 4 samples on a GPU; on a software renderer, whose cost grows with the samples, 2, and 1 from
+// about 1600x900 on, where a pixel is small enough that the edges hardly show it.
+int resolve_msaa(const script & s, const render::gl_caps & caps, std::string & why) {
     if (s.msaa >= 0) return std::max(1, std::min(s.msaa, caps.max_samples));
-    return std::min(caps.software ? 2 : 4, caps.max_samples);
+    const bool large = double(s.width) * s.height >= 1600.0 * 900.0;
+    why = caps.software ? (large ? " (auto: software renderer, large image)" : " (auto: software renderer)") : " (auto)";
+    return std::max(1, std::min(caps.software ? (large ? 1 : 2) : 4, caps.max_samples));
 }
 
 // Everything one frame needs: the panels' clips and cameras, a renderer per panel and bar, the canvas.
@@ -247,7 +251,8 @@ render_report render_script(script s, const render_options & o, const render_cal
     if (cb.on_stage) cb.on_stage("rendering");
     render::egl_context ctx = render::egl_context::create(o.egl);
     const render::gl_caps caps = ctx.caps();
-    const int msaa = resolve_msaa(s, caps);
+    std::string msaa_why;
+    const int msaa = resolve_msaa(s, caps, msaa_why);
     const render::gl_api gl = render::load_gl_api(render::egl_context::loader());
     fp.canvas = std::make_unique<render::canvas>(gl, caps.gles, s.width, s.height);
     for (const render::pixel_rect & r : s.rects)
@@ -258,7 +263,9 @@ render_report render_script(script s, const render_options & o, const render_cal
     }
     if (s.caption_bar > 0)
         fp.caption_r = std::make_unique<render::renderer>(caps, render::egl_context::loader(), render::renderer_options{.width = s.width, .height = s.caption_bar, .msaa = 1});
-    if (cb.on_setup) cb.on_setup(mdmp::format("%s, %dx%d, %zu panel%s, MSAA %d, %d frames", ctx.describe().c_str(), s.width, s.height, s.panels.size(), s.panels.size() == 1 ? "" : "s", msaa, rep.frames));
+    if (cb.on_setup)
+        cb.on_setup(mdmp::format("%s, %dx%d, %zu panel%s, MSAA %d%s, %d frames", ctx.describe().c_str(), s.width, s.height, s.panels.size(),
+                                 s.panels.size() == 1 ? "" : "s", msaa, msaa_why.c_str(), rep.frames));
 
     std::vector<std::unique_ptr<render::frame_writer>> png_w, video_w;
     for (const output_spec * out : pngs)
