@@ -7,6 +7,7 @@ add_library(mdmp_script STATIC
   frame-cues.cpp
   camera-track.cpp
   panel-scene.cpp
+  frame-sinks.cpp
   script-render.cpp
 )
 target_include_directories(mdmp_script PUBLIC ${PROJECT_SOURCE_DIR})
