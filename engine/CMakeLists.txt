@@ -5,6 +5,7 @@ add_library(mdmp_engine STATIC
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
   prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
+  evaluation/calibration.cpp evaluation/coverage.cpp evaluation/dataset.cpp evaluation/eval-items.cpp evaluation/horizon-metrics.cpp evaluation/item-metrics.cpp evaluation/item-record.cpp evaluation/npss.cpp evaluation/report.cpp evaluation/sparsification.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
 # Assets (the text-encoder vocabulary) are found in the source tree unless MDMP_ASSETS names a folder.

@@ -31,8 +31,16 @@ add_executable(mdmp_tests
   engine/prediction/test-text-encoder.cpp
   engine/prediction/test-uncertainty.cpp
   app/test-cli.cpp
-  support/test-dataset.cpp
-  support/dataset.cpp
+  engine/evaluation/test-calibration.cpp
+  engine/evaluation/test-coverage.cpp
+  engine/evaluation/test-dataset.cpp
+  engine/evaluation/test-eval-items.cpp
+  engine/evaluation/test-horizon-metrics.cpp
+  engine/evaluation/test-item-metrics.cpp
+  engine/evaluation/test-item-record.cpp
+  engine/evaluation/test-npss.cpp
+  engine/evaluation/test-report.cpp
+  engine/evaluation/test-sparsification.cpp
   support/demo-clip.cpp
 )
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)

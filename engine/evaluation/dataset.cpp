@@ -1,4 +1,4 @@
-#include "tests/support/dataset.h"
+#include "engine/evaluation/dataset.h"
 
 #include "engine/core/error.h"
 #include "engine/formats/npy.h"

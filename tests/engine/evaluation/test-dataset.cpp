@@ -1,7 +1,8 @@
-#include "tests/support/dataset.h"
+#include "engine/evaluation/dataset.h"
 #include "engine/motion/humanml-features.h"
 #include "engine/motion/humanml.h"
 #include "engine/formats/npy.h"
+#include "engine/core/error.h"
 #include "tests/test-util.h"
 
 using namespace mdmp;
