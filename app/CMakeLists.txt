@@ -1,5 +1,5 @@
-add_executable(mdmp main.cpp info-command.cpp convert-command.cpp predict-command.cpp)
-target_link_libraries(mdmp PRIVATE mdmp_engine)
+add_executable(mdmp main.cpp info-command.cpp convert-command.cpp predict-command.cpp eval-command.cpp)
+target_link_libraries(mdmp PRIVATE mdmp_engine nlohmann_json::nlohmann_json)
 target_include_directories(mdmp PRIVATE ${PROJECT_SOURCE_DIR})
 # `mdmp --version` prints the project version.
 target_compile_definitions(mdmp PRIVATE MDMP_VERSION="${PROJECT_VERSION}")

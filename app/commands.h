@@ -11,6 +11,7 @@ int cmd_info(int argc, char ** argv);     // app/info-command.cpp
 int cmd_convert(int argc, char ** argv);  // app/convert-command.cpp
 int cmd_predict(int argc, char ** argv);  // app/predict-command.cpp
 int cmd_sample(int argc, char ** argv);   // app/predict-command.cpp
+int cmd_eval(int argc, char ** argv);     // app/eval-command.cpp
 #ifdef MDMP_HAVE_VIEWER
 int cmd_view(int argc, char ** argv);     // app/view-command.cpp
 const option_table & view_options();
@@ -20,5 +21,6 @@ const option_table & info_options();
 const option_table & convert_options();
 const option_table & predict_options();
 const option_table & sample_options();
+const option_table & eval_options_table();
 
 } // namespace mdmp

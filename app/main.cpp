@@ -50,6 +50,7 @@ const command commands[] = {
 #ifdef MDMP_HAVE_VIEWER
     {"view", "open the viewer window (timeline, layers, zones, live prediction); headless without a display", cmd_view, view_options},
 #endif
+    {"eval", "evaluate a model over a data set: metrics, baselines, calibrated zones, plots", cmd_eval, eval_options_table},
     {"sample", "run the raw diffusion sampler on a feature-vector motion (.npy)", cmd_sample, sample_options},
     {"help", "list the commands, or 'mdmp help COMMAND' for one command's options", cmd_help, help_options},
 };

@@ -34,6 +34,7 @@ add_library(mdmp_render STATIC
   text-layer.cpp
   frame-writer.cpp
   png-encoder.cpp
+  plot.cpp
   build-scene.cpp
   render-job.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp

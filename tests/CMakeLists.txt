@@ -31,6 +31,7 @@ add_executable(mdmp_tests
   engine/prediction/test-text-encoder.cpp
   engine/prediction/test-uncertainty.cpp
   app/test-cli.cpp
+  app/test-eval-command.cpp
   engine/evaluation/test-calibration.cpp
   engine/evaluation/test-coverage.cpp
   engine/evaluation/test-dataset.cpp

@@ -67,7 +67,7 @@ std::string encode_records_csv(const std::vector<item_record> & rows) {
                 const double v = r.get(k);
                 out += ",";
                 if (std::isfinite(v)) {
-                    std::snprintf(buf, sizeof buf, "%.9g", v);
+                    std::snprintf(buf, sizeof buf, "%.17g", v); // exact: a resumed run aggregates the same numbers
                     out += buf;
                 } else if (std::isinf(v)) {
                     out += v > 0 ? "inf" : "-inf";

@@ -138,7 +138,6 @@ std::string encode_metrics_json(const eval_summary & s, const eval_run_info & ru
     j["reps"] = run.reps;
     j["seed"] = run.seed;
     j["windows"] = run.windows;
-    j["command"] = run.command;
     j["items"] = s.items;
     j["skipped"] = s.skipped;
     j["conditions"] = s.conditions;

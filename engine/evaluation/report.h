@@ -35,7 +35,7 @@ struct eval_summary {
 eval_summary summarize(const std::vector<item_record> & rows, int prefix, float fps, const zone_calibration * calibration = nullptr);
 
 struct eval_run_info {
-    std::string data, model, config_hash, windows, command;
+    std::string data, model, config_hash, windows;
     int reps = 0;
     uint64_t seed = 0;
     std::string calibration; // the calibration file's label, when one was applied
