@@ -21,7 +21,7 @@ struct plot_series {
 };
 
 struct plot_spec {
-    std::string title, x_label, y_label;
+    std::string title{}, x_label{}, y_label{};
     int width = 960, height = 600; // pixels
     std::vector<plot_series> series{};
     bool y_from_zero = true;       // the y axis starts at 0 (else at the smallest value)

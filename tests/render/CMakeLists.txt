@@ -5,6 +5,7 @@ add_executable(mdmp_render_tests
   test-egl-context.cpp
   test-frame-writer.cpp
   test-png-encoder.cpp
+  test-plot.cpp
   test-render-job.cpp
   test-renderer.cpp
   test-renderer-target.cpp
