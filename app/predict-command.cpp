@@ -6,6 +6,7 @@
 #include "engine/core/thread-pool.h"
 #include "engine/diffusion/noise.h"
 #include "engine/diffusion/sampler.h"
+#include "engine/evaluation/calibration.h"
 #include "engine/formats/npy.h"
 #include "engine/motion/skeleton.h"
 #include "engine/prediction/builtin-assets.h"
@@ -14,6 +15,8 @@
 #include "engine/prediction/results.h"
 
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -25,6 +28,25 @@ namespace {
 std::string steps_text(int step, int steps, int reps) { return format("step %d/%d, %d repetition%s", step, steps, reps, reps == 1 ? "" : "s"); }
 
 double seconds_since(std::chrono::steady_clock::time_point t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+
+// The calibrated zones of this prediction: radius = scale(horizon, joint group) · σ̄, mean over the
+// default zone joints, at the calibration's horizons.
+void print_calibrated_zones(const zone_calibration & c, const prediction_results & r) {
+    if (!c.config_hash.empty() && c.config_hash != r.config_hash)
+        std::fprintf(stderr, "note: the calibration was fitted for model %s (another config); its coverage need not hold here\n", c.model.c_str());
+    const std::vector<float> radii = calibrated_radii(c, r.unc_md, r.frames, r.prefix_frames, r.fps);
+    std::printf("\n%s: radius (mm, mean over head, wrists, feet, pelvis)\n  horizon", c.label().c_str());
+    std::string mm = "\n  mm     ";
+    for (float h : c.horizons_s) {
+        const int f = r.prefix_frames + int(std::lround(double(h) * r.fps));
+        if (f >= r.frames) break;
+        double s = 0;
+        for (int j : skeleton::default_zone_joints) s += radii[size_t(f) * skeleton::n_joints + size_t(j)];
+        std::printf(" %6.1fs", double(h));
+        mm += format(" %7.0f", 1000 * s / double(skeleton::default_zone_joints.size()));
+    }
+    std::printf("%s\n", mm.c_str());
+}
 
 } // namespace
 
@@ -60,6 +82,7 @@ const option_table & predict_options() {
             {.name = "fps", .type = t::number, .min = 0, .min_exclusive = true, .value_name = "F", .help = "positions .npy: their frame rate (BVH: resample to)",
              .default_help = "20"},
             {.name = "uniform-skeleton", .help = "BVH, positions: features with the CMU 22-joint offsets (one skeleton for every input)"},
+            {.name = "calibration", .type = t::string, .value_name = "FILE.json", .help = "print the calibrated zones' radii (mdmp eval --calibrate, docs/evaluation.md)"},
         },
         .footer = "INPUT: HumanML3D features [T, 263] or 22-joint positions [T, 22, 3] (.npy, 20 fps), or a BVH file.\n"
                   "Options that do not apply to INPUT's kind (--start for a feature file, --map for an .npy) are refused.\n",
@@ -93,6 +116,8 @@ int cmd_predict(int argc, char ** argv) {
     req.denoising_fluctuation = !v.flag("no-denoising");
     req.observed_prefix = !v.flag("reconstructed-prefix");
     const prepared_input p = prepare_input(m, in, req);
+    std::optional<zone_calibration> cal;
+    if (!v.text("calibration").empty()) cal = read_zone_calibration(v.text("calibration"));
     check_writable(out_path);
     for (const auto & n : p.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
 
@@ -119,6 +144,7 @@ int cmd_predict(int argc, char ** argv) {
     } else if (r.gt_frames <= r.prefix_frames) {
         std::printf("no ground truth after the prefix: no MPJPE\n");
     }
+    if (cal && !r.unc_md.empty()) print_calibrated_zones(*cal, r);
     return 0;
 }
 

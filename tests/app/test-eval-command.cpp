@@ -115,4 +115,14 @@ TEST(EvalCommand, CalibrateThenReport) {
     // On the data it was fitted on, the calibrated zones hold at least the target at every horizon.
     for (const char * h : {"0.5s", "1.0s"}) EXPECT_GE(m["coverage"]["by_horizon"][h]["calibrated"].get<double>(), 0.8) << h;
     EXPECT_EQ(m["coverage"]["calibration"], c.label());
+    // mdmp predict prints the calibrated zones of its prediction.
+    r = run(d, "predict --model " + model + " " + data + "/new_joint_vecs/a.npy --reps 2 --threads 1 --quiet --out " + d.file("r.npz") +
+                   " --calibration " + d.file("cal") + "/zone-calibration.json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("80 % zone (calibrated on " + data + "): radius"), std::string::npos) << r.out;
+    write_bytes(d.file("bad.json"), "{}");
+    r = run(d, "predict --model " + model + " " + data + "/new_joint_vecs/a.npy --quiet --out " + d.file("r2.npz") + " --calibration " + d.file("bad.json"));
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("bad.json: format"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(d.file("r2.npz")));
 }
