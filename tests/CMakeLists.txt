@@ -32,6 +32,7 @@ add_executable(mdmp_tests
   engine/prediction/test-uncertainty.cpp
   app/test-cli.cpp
   app/test-eval-command.cpp
+  app/test-progress.cpp
   engine/evaluation/test-calibration.cpp
   engine/evaluation/test-coverage.cpp
   engine/evaluation/test-dataset.cpp
