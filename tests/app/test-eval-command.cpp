@@ -75,9 +75,10 @@ TEST(EvalCommand, OutputsResumeShardsAndABadItem) {
     EXPECT_EQ(rows[2].id, "c");
     // Resumed: nothing is recomputed and the result is the same.
     const std::string before = read_bytes(one + "/metrics.json");
-    r = run(d, common + " --out " + one);
+    r = run(d, common + " --upstream-compat --out " + one);
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.err.find("4 done before, 0 to run"), std::string::npos) << r.err;
+    EXPECT_NE(r.out.find("upstream's zero-padded batch mean"), std::string::npos) << r.out;
     EXPECT_TRUE(read_bytes(one + "/metrics.json") == before) << "metrics.json changed on resuming";
     // Shards, then the merge: the same rows and metrics as one run.
     r = run(d, common + " --shard 2/2 --out " + sharded);
