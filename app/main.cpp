@@ -60,7 +60,14 @@ const command commands[] = {
     {"help", "list the commands, or 'mdmp help COMMAND' for one command's options", cmd_help, help_options},
 };
 
-std::string command_usage(const command & c) { return usage_text(c.options()) + (c.more_options ? "\n" + usage_text(c.more_options()) : ""); }
+std::string command_usage(const command & c) {
+    std::string u = usage_text(c.options());
+    if (c.more_options) {
+        u += '\n';
+        u += usage_text(c.more_options());
+    }
+    return u;
+}
 
 const command * find_command(const std::string & name) {
     for (const auto & c : commands)
