@@ -174,7 +174,7 @@ float zone_radius(const clip & c, const scene_options & opt, int frame, int j) {
     const size_t N = size_t(c.r.frames), fj = size_t(frame) * J + size_t(j);
     switch (opt.zones) {
     case zone_stat::none: return 0;
-    case zone_stat::mode_divergence: return opt.zone_scale * c.r.unc_md[fj];
+    case zone_stat::mode_divergence: return c.zone_radii.empty() ? opt.zone_scale * c.r.unc_md[fj] : c.zone_radii[fj];
     case zone_stat::denoising:
     case zone_stat::predicted_variance: {
         const std::vector<float> & u = opt.zones == zone_stat::denoising ? c.r.unc_denoising : c.r.unc_predicted_variance;
@@ -230,6 +230,8 @@ clip prepare_clip(prediction_results r, const std::string & where, const scene_o
     c.where = where;
     c.r = std::move(r);
     c.frames = c.r.pred_frames > 0 ? std::min(c.r.pred_frames, c.r.frames) : c.r.frames;
+    if (opt.calibration && opt.zones == zone_stat::mode_divergence)
+        c.zone_radii = calibrated_radii(*opt.calibration, c.r.unc_md, int(N), c.r.prefix_frames, c.r.fps);
     c.mean_xyz.assign(N * J * 3, 0.0f);
     for (size_t k = 0; k < R; ++k)
         for (size_t i = 0; i < N * J * 3; ++i) c.mean_xyz[i] += c.r.pred_xyz[k * N * J * 3 + i] / float(R);
@@ -390,7 +392,8 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
         who += "   grey: observed";
         s.texts.push_back({who, text_anchor::bottom_left, 0, px * 0.75f});
         if (opt.zones != zone_stat::none) {
-            const std::string stat = opt.zones == zone_stat::mode_divergence ? mdmp::format("%g\u00b7\u03c3 mode divergence (m)", double(opt.zone_scale))
+            const std::string stat = opt.zones == zone_stat::mode_divergence && opt.calibration ? opt.calibration->label()
+                                   : opt.zones == zone_stat::mode_divergence ? mdmp::format("%g\u00b7\u03c3 mode divergence (m)", double(opt.zone_scale))
                                    : mdmp::format("%g\u00b7\u221au %s", double(opt.zone_scale), name_of(opt.zones));
             s.texts.push_back({"zones: radius = " + stat + (c.r.gt_frames > 0 && opt.highlight_outside ? ", red: GT outside" : ""),
                                text_anchor::bottom_left, 1, px * 0.75f});

@@ -4,10 +4,12 @@
 //   clip c = prepare_clip(mdmp::read_results("r.npz"), "r.npz", opts);   // validates, frames the camera
 //   scene s = frame_scene(c, opts, 60);
 #pragma once
+#include "engine/evaluation/calibration.h"
 #include "engine/motion/skeleton.h"
 #include "engine/prediction/results.h"
 #include "render/scene.h"
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,9 @@ struct scene_options {
     camera_mode camera = camera_mode::three_quarter;
     zone_stat zones = zone_stat::mode_divergence;
     float zone_scale = 2.0f;               // k in radius = k·σ (sqrt(u) for denoising/predicted_variance)
+    // Mode-divergence zones scaled per horizon and joint group to a coverage (mdmp eval --calibrate)
+    // instead of zone_scale; the legend then gives the calibration's label.
+    std::shared_ptr<const zone_calibration> calibration{};
     std::vector<int> zone_joints;          // empty: skeleton::default_zone_joints
     int rep = -1;                          // highlighted repetition; -1: the mean over repetitions
     bool show_reps = true;                 // all repetitions, faint
@@ -58,6 +63,7 @@ struct clip {
     vec3 bound_center{};                   // bounding sphere of every joint (and zone) of the clip
     float bound_radius = 1;
     float max_pose_radius = 1;             // largest distance of a joint from its frame's root (xz) over the clip
+    std::vector<float> zone_radii;         // [N, 22] calibrated zone radii, metres (empty: k·σ)
 };
 
 // Throws mdmp::error naming `where` and the field: zero-length clip, NaN joints, missing arrays for the

@@ -2,6 +2,7 @@
 
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
+#include "engine/evaluation/calibration.h"
 #include "engine/motion/skeleton.h"
 #include "engine/prediction/results.h"
 #include "render/frame-writer.h"
@@ -48,6 +49,7 @@ option_table make_table() {
         {.name = "zones", .type = t::string, .default_text = "mode_divergence", .value_name = "mode_divergence|denoising|predicted_variance|none",
          .help = "the uncertainty drawn as presence zones"},
         {.name = "zone-scale", .type = t::number, .default_text = "2", .min = 0, .min_exclusive = true, .value_name = "K", .help = "zone radius in standard deviations"},
+        {.name = "calibration", .type = t::string, .value_name = "FILE.json", .help = "calibrated zones instead of K·σ (mdmp eval --calibrate, docs/evaluation.md)"},
         {.name = "zone-joints", .type = t::int_list, .min = 0, .max = skeleton::n_joints - 1, .value_name = "J,J,...", .help = "joints with zones",
          .default_help = "15,20,21,10,11,0: head, wrists, feet, pelvis"},
         {.name = "rep", .type = t::integer, .min = 0, .value_name = "R", .help = "highlight repetition R", .default_help = "the mean of the repetitions"},
@@ -99,6 +101,9 @@ render_job job_from_options(const option_values & v) {
         fail("--%s", e.what());
     }
     so.zone_scale = float(v.number("zone-scale"));
+    j.calibration = v.text("calibration");
+    if (!j.calibration.empty() && v.given("zone-scale")) fail_usage("--calibration and --zone-scale: give one (the calibration sets the zones' scale)");
+    if (!j.calibration.empty() && so.zones != zone_stat::mode_divergence) fail_usage("--calibration: calibrated zones are mode-divergence zones (not --zones %s)", name_of(so.zones));
     if (v.given("zone-joints")) so.zone_joints = v.ints("zone-joints");
     if (v.given("rep")) so.rep = int(v.integer("rep"));
     so.ghosts = int(v.integer("ghosts"));
@@ -151,7 +156,15 @@ void render_frames(renderer & r, int frames, const std::function<scene(int)> & s
 }
 
 render_summary run_render_job(const render_job & job, const render_callbacks & cb) {
-    const clip c = prepare_clip(read_results(job.input), job.input, job.scene);
+    render_job calibrated;
+    const render_job * use = &job;
+    if (!job.calibration.empty()) {
+        calibrated = job;
+        calibrated.scene.calibration = std::make_shared<const zone_calibration>(read_zone_calibration(job.calibration));
+        use = &calibrated;
+    }
+    const render_job & jb = *use;
+    const clip c = prepare_clip(read_results(jb.input), jb.input, jb.scene);
     if (job.still >= c.frames) fail("--still %d: the clip has frames 0..%d", job.still, c.frames - 1);
     render_summary sum;
     sum.video_fps = job.fps > 0 ? job.fps : c.r.fps;
@@ -194,7 +207,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
 
     if (single) {
         frame_writer * const image[] = {image_writer.get()};
-        draw_to_writers(rr, job.strip > 0 ? strip_scene(c, job.scene, job.strip) : frame_scene(c, job.scene, job.still), image);
+        draw_to_writers(rr, jb.strip > 0 ? strip_scene(c, jb.scene, jb.strip) : frame_scene(c, jb.scene, jb.still), image);
         image_writer->finish();
         sum.image = job.image;
         sum.image_what = job.strip > 0 ? format("%d keyframes", std::min(job.strip, c.frames)) : format("frame %d", job.still);
@@ -204,7 +217,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<frame_writer *> sinks;
     for (auto & w : writers) sinks.push_back(w.get());
-    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, job.scene, f); }, sinks, cb.on_frame);
+    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jb.scene, f); }, sinks, cb.on_frame);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
     if (!job.video.empty()) sum.codec = writers.back()->codec();

@@ -31,6 +31,7 @@ struct render_job {
     int still = -1;               // this frame as one PNG (-1: none)
     int strip = 0;                // this many keyframes in one PNG (0: none)
     std::string image;            // the PNG of the still or the strip
+    std::string calibration;      // calibrated zones (mdmp eval --calibrate), read by run_render_job ("": k·σ)
     egl_options egl;
 };
 

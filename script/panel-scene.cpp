@@ -67,10 +67,12 @@ render::scene_options panel_options(const panel_spec & p, int width, int height)
     return o;
 }
 
-panel_clip make_panel_clip(const panel_spec & p, int index, const prediction_results & r, const std::string & where, int width, int height) {
+panel_clip make_panel_clip(const panel_spec & p, int index, const prediction_results & r, const std::string & where, int width, int height,
+                           std::shared_ptr<const zone_calibration> calibration) {
     panel_clip pc;
     pc.index = index;
     pc.opt = panel_options(p, width, height);
+    pc.opt.calibration = calibration;
     pc.clip = render::prepare_clip(r, where, pc.opt);
     return pc;
 }
@@ -142,16 +144,18 @@ scene caption_bar_scene(const script & s, const frame_cue & cue, int frames, flo
         bool gt = false, reps = false, mean = false, rep = false, zones = false;
         render::zone_stat stat = render::zone_stat::none;
         float scale = 2;
+        std::string calibrated;
         for (const panel_spec & p : s.panels) {
             gt = gt || p.tracks.gt, reps = reps || p.tracks.reps;
             mean = mean || p.tracks.highlight == -1, rep = rep || p.tracks.highlight >= 0;
-            if (p.zones != render::zone_stat::none && p.tracks.highlight != -2 && !zones) zones = true, stat = p.zones, scale = p.zone_scale;
+            if (p.zones != render::zone_stat::none && p.tracks.highlight != -2 && !zones) zones = true, stat = p.zones, scale = p.zone_scale, calibrated = p.calibration_label;
         }
         std::string who = "grey: observed";
         if (gt) who += "   blue: ground truth";
         if (mean || rep) who += mean && rep ? "   orange: prediction" : mean ? "   orange: mean" : "   orange: one repetition";
         if (reps) who += "   pale: repetitions";
-        if (zones)
+        if (zones && !calibrated.empty()) who += "   zones: " + calibrated;
+        else if (zones)
             who += stat == render::zone_stat::mode_divergence ? mdmp::format("   zones: %g\u00b7\u03c3 (mode divergence)", double(scale))
                                                               : mdmp::format("   zones: %g\u00b7\u221au (%s)", double(scale), render::name_of(stat));
         t.push_back({who, text_anchor::bottom_left, 0, px, muted});

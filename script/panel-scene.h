@@ -27,7 +27,9 @@ struct panel_clip {
 // The scene options of a panel (its tracks, zones, trails; no overlays: panel_scene adds its own).
 render::scene_options panel_options(const panel_spec & p, int width, int height);
 // Throws mdmp::error naming `where` (the panel's JSON pointer) when the results do not fit the panel.
-panel_clip make_panel_clip(const panel_spec & p, int index, const prediction_results & r, const std::string & where, int width, int height);
+// `calibration`: the panel's calibrated zones (null: k·σ).
+panel_clip make_panel_clip(const panel_spec & p, int index, const prediction_results & r, const std::string & where, int width, int height,
+                           std::shared_ptr<const zone_calibration> calibration = nullptr);
 
 render::scene panel_scene(panel_clip & pc, const panel_spec & p, const frame_cue & cue, const render::camera_desc & camera);
 

@@ -4,6 +4,7 @@
 #include "engine/core/error.h"
 #include "engine/core/sha256.h"
 #include "engine/core/thread-pool.h"
+#include "engine/evaluation/calibration.h"
 #include "engine/prediction/builtin-assets.h"
 #include "engine/prediction/pipeline.h"
 #include "engine/prediction/prediction.h"
@@ -147,6 +148,13 @@ void check_inputs(script & s) {
     for (size_t i = 0; i < s.panels.size(); ++i) {
         panel_spec & pn = s.panels[i];
         const std::string p = "/panels/" + std::to_string(i);
+        if (!pn.calibration.empty()) {
+            try {
+                pn.calibration_label = read_zone_calibration(resolve_path(s, pn.calibration)).label();
+            } catch (const mdmp::error & e) {
+                errs.add(p + "/zones/calibration", e.what());
+            }
+        }
         const input_facts * f = facts_of(pn.input);
         if (!f) continue;
         if (pn.tracks.highlight >= f->reps)

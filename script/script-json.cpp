@@ -163,9 +163,12 @@ panel_spec read_panel(const json & j, const std::string & p, issues & errs, cons
         if (z->is_boolean()) {
             if (!z->get<bool>()) pn.zones = render::zone_stat::none;
         } else {
-            object_reader zo(z, o.at("zones"), errs, {"stat", "scale", "joints"});
+            object_reader zo(z, o.at("zones"), errs, {"stat", "scale", "joints", "calibration"});
             pn.zones = render::parse_zone_stat(zo.choice("stat", zone_stats, "mode_divergence"));
             pn.zone_scale = float(zo.number("scale", 2, {.min = 0, .min_exclusive = true}));
+            pn.calibration = zo.text("calibration");
+            if (!pn.calibration.empty() && zo.has("scale")) errs.add(zo.at("calibration"), "give \"scale\" or \"calibration\": the calibration sets the zones' scale");
+            if (!pn.calibration.empty() && pn.zones != render::zone_stat::mode_divergence) errs.add(zo.at("calibration"), "calibrated zones are mode_divergence zones");
             if (const json * js = zo.get("joints")) {
                 if (!js->is_array()) errs.add(zo.at("joints"), mdmp::format("expected an array of joint indices, got %s", json_kind(*js)));
                 else

@@ -111,7 +111,9 @@ frame_painter make_painter(const script & s, const std::vector<prediction_result
         size_t in = 0;
         while (s.inputs[in].name != p.input) ++in;
         const std::string where = s.file + ": /panels/" + std::to_string(i) + " (input '" + p.input + "')";
-        fp.panels.push_back(make_panel_clip(p, int(i), results[in], where, s.rects[i].width, s.rects[i].height));
+        std::shared_ptr<const zone_calibration> cal;
+        if (!p.calibration.empty()) cal = std::make_shared<const zone_calibration>(read_zone_calibration(resolve_path(s, p.calibration)));
+        fp.panels.push_back(make_panel_clip(p, int(i), results[in], where, s.rects[i].width, s.rects[i].height, cal));
         fp.frames = std::max(fp.frames, fp.panels.back().clip.frames);
         steps_of_panel.push_back(results[in].steps);
     }

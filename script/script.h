@@ -66,6 +66,8 @@ struct panel_spec {
     bool zones_given = false;           // "zones" was in the panel (a motion input then is an error)
     float zone_scale = 2;
     std::vector<int> zone_joints{};       // empty: the default joints
+    std::string calibration{};            // calibrated zones (mdmp eval --calibrate), resolved against the script's folder
+    std::string calibration_label{};      // its legend ("90 % zone (calibrated on cmu22:val)"), set when the file is read
     bool mpjpe = true, phase = true, trails = true, outside = true;
     int ghosts = 0, ghost_step = 5;
     int camera = 0;                     // index into script::cameras (linked panels share one)

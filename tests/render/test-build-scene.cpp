@@ -150,3 +150,30 @@ TEST(RenderErrors, BadInputGivesOneLineErrors) {
     EXPECT_NE(m.find("known cameras: front, side"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
 }
+
+// Calibrated zones (mdmp eval --calibrate): the radius is the calibration's scale times σ, per horizon
+// and joint group, and the legend gives the calibration's label instead of k·σ.
+TEST(RenderScene, CalibratedZonesUseTheirScaleAndLabel) {
+    demo_clip_options o;
+    o.frames = 40, o.reps = 3, o.prefix_frames = 10, o.bvh_path = "";
+    const prediction_results r = make_demo_results(o);
+    auto cal = std::make_shared<zone_calibration>();
+    cal->target = 0.9;
+    cal->calibrated_on = "cmu22:val";
+    cal->horizons_s = {0.5f, 1.0f};
+    cal->groups = default_joint_groups();
+    for (size_t g = 0; g < cal->groups.size(); ++g) cal->scale.push_back({1.0 + double(g), 3.0 + double(g)});
+    scene_options so;
+    so.calibration = cal;
+    const clip c = prepare_clip(r, "demo", so);
+    ASSERT_EQ(c.zone_radii.size(), size_t(r.frames) * 22);
+    for (int f : {10, 20, 30, 39})
+        for (int j : {0, 10, 15, 20}) {
+            const double t = double(f - r.prefix_frames) / r.fps;
+            EXPECT_NEAR(zone_radius(c, so, f, j), cal->scale_at(t, j) * r.unc_md[size_t(f) * 22 + size_t(j)], 1e-5) << f << " " << j;
+        }
+    const scene s = frame_scene(c, so, 30);
+    bool labelled = false;
+    for (const text_overlay & t : s.texts) labelled = labelled || t.text.find("90 % zone (calibrated on cmu22:val)") != std::string::npos;
+    EXPECT_TRUE(labelled);
+}
