@@ -53,6 +53,10 @@ const option_table & predict_options() {
             {.name = "no-denoising", .help = "skip the denoising-fluctuation index"},
             {.name = "reconstructed-prefix", .help = "keep the model's own first P frames (upstream) instead of the observed ones"},
             {.name = "threads", .type = t::integer, .default_text = "0", .min = 0, .value_name = "N", .help = "compute threads (0: all cores)"},
+            {.name = "gemm", .type = t::choice, .default_text = "auto", .choices = "auto|onednn|openblas",
+             .help = "GEMM library of the network; auto: the faster one measured on this run's shapes"},
+            {.name = "precision", .type = t::choice, .default_text = "fp32", .choices = "fp32|bf16",
+             .help = "GEMM inputs in fp32, or rounded to bf16 (f32 accumulation; oneDNN only)"},
             {.name = "quiet", .help = "no progress bar"},
             {.name = "start", .type = t::number, .min = 0, .value_name = "S", .help = "BVH, positions: start at S seconds"},
             {.name = "duration", .type = t::number, .min = 0, .min_exclusive = true, .value_name = "S", .help = "BVH, positions: keep S seconds"},
@@ -92,6 +96,7 @@ int cmd_predict(int argc, char ** argv) {
     req.keep_steps = v.flag("keep-steps");
     req.denoising_fluctuation = !v.flag("no-denoising");
     req.observed_prefix = !v.flag("reconstructed-prefix");
+    req.gemm = parse_gemm_options(v.text("gemm"), v.text("precision"));
     const prepared_input p = prepare_input(m, in, req);
     check_writable(out_path);
     for (const auto & n : p.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
@@ -138,6 +143,10 @@ const option_table & sample_options() {
             {.name = "prefix", .type = t::integer, .min = 1, .value_name = "P", .help = "observed frames", .default_help = "the model's"},
             {.name = "text-embed", .type = t::string, .value_name = "E.npy", .help = "text embedding [E]"},
             {.name = "threads", .type = t::integer, .default_text = "0", .min = 0, .value_name = "N", .help = "compute threads (0: all cores)"},
+            {.name = "gemm", .type = t::choice, .default_text = "auto", .choices = "auto|onednn|openblas",
+             .help = "GEMM library of the network; auto: the faster one measured on this run's shapes"},
+            {.name = "precision", .type = t::choice, .default_text = "fp32", .choices = "fp32|bf16",
+             .help = "GEMM inputs in fp32, or rounded to bf16 (f32 accumulation; oneDNN only)"},
             {.name = "keep-steps", .type = t::string, .value_name = "STEPS.npy", .help = "x0 of every step [T, R, N, F]"},
             {.name = "quiet", .help = "no progress bar"},
         },
@@ -150,6 +159,7 @@ int cmd_sample(int argc, char ** argv) {
     const std::string motion_path = v.text("motion"), out_path = v.text("out");
     if (motion_path.empty()) fail_usage("--motion FEATURES.npy is required (see 'mdmp sample --help')");
     if (out_path.empty()) fail_usage("--out OUT.npy is required (see 'mdmp sample --help')");
+    const gemm_options gemm = parse_gemm_options(v.text("gemm"), v.text("precision"));
     const mdmp_model m = load_model_or_builtin(v.text("model"));
     const model_config & c = m.config;
     const int N = c.n_frames, F = c.n_feats;
@@ -165,7 +175,7 @@ int cmd_sample(int argc, char ** argv) {
     if (!v.text("keep-steps").empty()) check_writable(v.text("keep-steps"));
 
     thread_pool pool(int(v.integer("threads")));
-    sampler smp(m, pool, reps);
+    sampler smp(m, pool, reps, gemm);
     const std::string note = smp.guidance_note(guidance, !text.empty());
     if (!note.empty()) std::fprintf(stderr, "note: %s\n", note.c_str());
     sample_request req;
@@ -189,8 +199,9 @@ int cmd_sample(int argc, char ** argv) {
     write_file_atomically(out_path, encode_npy("<f4", {reps, N, F}, r.sample.data(), r.sample.size() * sizeof(float)));
     if (req.record_steps)
         write_file_atomically(v.text("keep-steps"), encode_npy("<f4", {c.diffusion_steps, reps, N, F}, r.rec_x0.data(), r.rec_x0.size() * sizeof(float)));
-    std::fprintf(stderr, "sampled %d repetition%s x %d steps (%d forward%s per step) in %.2f s with %d threads -> %s\n", reps, reps == 1 ? "" : "s",
-                 c.diffusion_steps, r.forwards_per_step, r.forwards_per_step == 1 ? "" : "s", secs, pool.size(), out_path.c_str());
+    std::fprintf(stderr, "sampled %d repetition%s x %d steps (%d forward%s per step) in %.2f s with %d threads (%s %s) -> %s\n", reps,
+                 reps == 1 ? "" : "s", c.diffusion_steps, r.forwards_per_step, r.forwards_per_step == 1 ? "" : "s", secs, pool.size(),
+                 gemm_backend_name(smp.gemm().backend), gemm_precision_name(smp.gemm().precision), out_path.c_str());
     return 0;
 }
 

@@ -1,7 +1,7 @@
 add_library(mdmp_engine STATIC
   core/atomic-file.cpp core/error.cpp core/option-table.cpp core/sha256.cpp core/thread-pool.cpp
   formats/npy.cpp formats/npz.cpp formats/safetensors.cpp
-  network/forward.cpp network/gemm.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
+  network/forward.cpp network/gemm.cpp network/gemm-backend.cpp network/gemm-onednn.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
   prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
@@ -13,6 +13,12 @@ target_link_libraries(mdmp_engine
   PUBLIC Threads::Threads
   PRIVATE PkgConfig::OPENBLAS Eigen3::Eigen nlohmann_json::nlohmann_json ZLIB::ZLIB)
 # GCC 12 reports false maybe-uninitialized warnings inside its own AVX-512 intrinsics when Eigen inlines them.
+if(MDMP_HAVE_ONEDNN)
+  # Debian's oneDNN threads through OpenMP (libgomp); gemm-onednn.cpp sets each caller's team size to 1.
+  target_include_directories(mdmp_engine PRIVATE ${DNNL_INCLUDE_DIR})
+  target_link_libraries(mdmp_engine PRIVATE ${DNNL_LIBRARY} gomp)
+  set_source_files_properties(network/gemm-onednn.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ONEDNN=1)
+endif()
 set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 # Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.

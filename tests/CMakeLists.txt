@@ -12,6 +12,8 @@ add_executable(mdmp_tests
   engine/formats/test-safetensors.cpp
   engine/network/test-forward.cpp
   engine/network/test-gemm.cpp
+  engine/network/test-gemm-backend.cpp
+  engine/network/test-gemm-onednn.cpp
   engine/network/test-kernels.cpp
   engine/network/test-model.cpp
   engine/diffusion/test-fullsize.cpp
@@ -47,6 +49,15 @@ add_dependencies(mdmp_tests mdmp)
 gtest_discover_tests(mdmp_tests
   TEST_FILTER "-FullSize*"
   DISCOVERY_TIMEOUT 60)
+# The engine's parity tests once more with the network's GEMMs on oneDNN (fp32); the other backend
+# must meet the same tolerances against the same references.
+if(MDMP_HAVE_ONEDNN)
+  gtest_discover_tests(mdmp_tests
+    TEST_FILTER "Forward.*:Sampler.*:Prediction.*:ShippedModel.*:EngineThread.*:Pipeline.*"
+    TEST_PREFIX "onednn."
+    PROPERTIES ENVIRONMENT MDMP_TEST_GEMM=onednn
+    DISCOVERY_TIMEOUT 60)
+endif()
 
 # Full-size parity: the reference (PyTorch) writes an upstream-style checkpoint, the converter turns it
 # into our format, and the reference writes golden outputs for it; the C++ test then compares.
@@ -60,6 +71,11 @@ foreach(variant FixedVariance LearnedVariance)
   add_test(NAME FullSize.Parity${variant} COMMAND mdmp_tests --gtest_filter=FullSize.Parity${variant})
   set_tests_properties(FullSize.Parity${variant} PROPERTIES FIXTURES_REQUIRED fullsize TIMEOUT 900
                        SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  if(MDMP_HAVE_ONEDNN)
+    add_test(NAME onednn.FullSize.Parity${variant} COMMAND mdmp_tests --gtest_filter=FullSize.Parity${variant})
+    set_tests_properties(onednn.FullSize.Parity${variant} PROPERTIES FIXTURES_REQUIRED fullsize TIMEOUT 900 ENVIRONMENT MDMP_TEST_GEMM=onednn
+                         SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+  endif()
 endforeach()
 
 # The include rules of the architecture (app -> render -> engine; engine folders one way).

@@ -1,16 +1,30 @@
 #pragma once
 #include "engine/formats/safetensors.h"
+#include "engine/network/gemm-backend.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 namespace mdmp::test {
+
+// MDMP_TEST_GEMM=openblas|onednn[:bf16] runs every engine test on that GEMM backend (tests/CMakeLists.txt
+// registers the parity tests once more with onednn). Read by the tests only, once, before any test runs.
+inline bool apply_test_gemm_env() {
+    const char * e = std::getenv("MDMP_TEST_GEMM");
+    if (!e || !*e) return false;
+    const std::string s = e;
+    const size_t colon = s.find(':');
+    set_default_gemm_options(parse_gemm_options(s.substr(0, colon), colon == std::string::npos ? "fp32" : s.substr(colon + 1), "MDMP_TEST_GEMM"));
+    return true;
+}
+inline const bool test_gemm_env_applied = apply_test_gemm_env();
 
 inline std::string fixture(const std::string & name) { return std::string(MDMP_FIXTURES_DIR) + "/" + name; }
 

@@ -8,9 +8,9 @@
 
 namespace mdmp {
 
-sampler::sampler(const mdmp_model & model, thread_pool & pool, int max_reps)
+sampler::sampler(const mdmp_model & model, thread_pool & pool, int max_reps, gemm_options gemm)
     : model_(model), pool_(pool), max_reps_(max_reps), sched_(make_schedule(model.config.noise_schedule, model.config.diffusion_steps)),
-      fwd_(model, (model.config.text_cond && !model.config.text_always_masked ? 2 : 1) * max_reps, pool) {
+      fwd_(model, (model.config.text_cond && !model.config.text_always_masked ? 2 : 1) * max_reps, pool, gemm) {
     const model_config & c = model.config;
     const size_t B = size_t(fwd_.max_batch), NF = size_t(c.n_frames) * c.n_feats;
     xb_.resize(B * NF);

@@ -54,7 +54,12 @@ std::string guidance_note(const model_config & c, float guidance, bool has_text)
 
 class sampler {
 public:
-    sampler(const mdmp_model & model, thread_pool & pool, int max_reps);
+    // gemm: the network's GEMM backend and precision (automatic: probed on this sampler's shapes).
+    sampler(const mdmp_model & model, thread_pool & pool, int max_reps, gemm_options gemm = default_gemm_options());
+
+    const gemm_options & gemm() const { return fwd_.gemm; }
+    // Per-stage forward times are added to p while it is set (benchmarks).
+    void set_profile(forward_profile * p) { fwd_.profile = p; }
 
     const diffusion_schedule & schedule() const { return sched_; }
     // Forward passes per step for this guidance scale and whether a text is given.

@@ -3,17 +3,38 @@
 #include "engine/core/error.h"
 #include "engine/network/gemm.h"
 #include "engine/network/kernels.h"
+#include "engine/network/tensor-names.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 
 namespace mdmp {
 
-forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p) : model(m), pool(p), max_batch(max_b) {
+const char * forward_profile::name(int s) {
+    static const char * names[n_stages] = {"embed (time, text)", "input process", "qkv projection", "attention", "out projection", "residual + layernorm",
+                                           "feed-forward 1 + act", "feed-forward 2", "output process"};
+    return s >= 0 && s < n_stages ? names[s] : "?";
+}
+
+forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, gemm_options g) : model(m), pool(p), max_batch(max_b) {
     blas_use_caller_threads();
     const model_config & c = m.config;
     const size_t B = size_t(max_b), N = size_t(c.n_frames), S = size_t(c.seq_len()), D = size_t(c.latent_dim);
+    check_gemm_options(g, "forward");
+    gemm = resolve_gemm_options(g, p, int(B * S), c.ff_size, c.latent_dim);
+    gemm_fp32 = {gemm.backend, gemm_precision::fp32};
+    if (gemm.precision == gemm_precision::bf16) {
+        bf16_weights & w = *m.bf16;
+        input_w16 = w.get(names::input_weight, m.input_w);
+        output_w16 = w.get(names::output_weight, m.output_w);
+        for (int l = 0; l < c.num_layers; ++l) {
+            const mdmp_layer & L = m.layers[size_t(l)];
+            w16.push_back({w.get(names::layer(l, names::layer_qkv_w), L.qkv_w), w.get(names::layer(l, names::layer_out_w), L.out_w),
+                           w.get(names::layer(l, names::layer_ff1_w), L.ff1_w), w.get(names::layer(l, names::layer_ff2_w), L.ff2_w)});
+        }
+    }
     x_in.resize(B * N * size_t(c.n_feats));
     h.resize(B * S * D);
     qkv.resize(B * S * 3 * D);
@@ -33,15 +54,28 @@ namespace {
 
 enum class epilogue { none, gelu, relu };
 
+// Stage timer: adds the time since the last mark to the current stage when profiling.
+struct stage_clock {
+    forward_profile * p;
+    std::chrono::steady_clock::time_point t = std::chrono::steady_clock::now();
+    void mark(int stage) {
+        if (!p) return;
+        const auto now = std::chrono::steady_clock::now();
+        p->seconds[stage] += std::chrono::duration<double>(now - t).count();
+        t = now;
+    }
+};
+
 // C[M, N] = A[M, K] · W[N, K]ᵀ + bias, then the activation, split by rows over the pool.
-void linear(thread_pool & pool, const float * A, int M, int K, const float * W, int N, const float * bias, float * C, epilogue ep = epilogue::none) {
+void linear(const gemm_options & o, thread_pool & pool, const float * A, int M, int K, const float * W, const bf16_t * W16, int N, const float * bias,
+            float * C, epilogue ep = epilogue::none) {
     const int T = (pool.size() > 1 && M >= 64) ? pool.size() : 1;
     pool.run(T, [&](int task, int) {
         const int b = int((int64_t(M) * task / T) & ~15LL);
         const int e = task + 1 == T ? M : int((int64_t(M) * (task + 1) / T) & ~15LL);
         if (e <= b) return;
         float * c = C + int64_t(b) * N;
-        gemm(true, e - b, N, K, A + int64_t(b) * K, K, W, K, c, N);
+        gemm_run(o, true, e - b, N, K, A + int64_t(b) * K, K, W, W16, K, c, N);
         add_bias(c, e - b, N, N, bias);
         if (ep == epilogue::gelu) gelu(c, size_t(e - b) * N);
         else if (ep == epilogue::relu) relu(c, size_t(e - b) * N);
@@ -50,7 +84,7 @@ void linear(thread_pool & pool, const float * A, int M, int K, const float * W, 
 
 // For each sample b: C_b[rows, N] = att[rows, rows] · S_b[rows, N] + bias (GCN frame mixing).
 // Tasks are (sample, row block) pairs so one sample still uses every thread.
-void mix_frames(thread_pool & pool, int B, int rows, int N, const float * att, const float * S, int64_t s_stride, int lds, float * C, int64_t c_stride,
+void mix_frames(const gemm_options & o, thread_pool & pool, int B, int rows, int N, const float * att, const float * S, int64_t s_stride, int lds, float * C, int64_t c_stride,
                 int ldc, const float * bias) {
     const int T = pool.size();
     const int blocks = std::max(1, (T + B - 1) / B);
@@ -59,7 +93,7 @@ void mix_frames(thread_pool & pool, int B, int rows, int N, const float * att, c
         const int r0 = rows * k / blocks, r1 = rows * (k + 1) / blocks;
         if (r1 <= r0) return;
         float * c = C + b * c_stride + int64_t(r0) * ldc;
-        gemm(false, r1 - r0, N, rows, att + int64_t(r0) * rows, rows, S + b * s_stride, lds, c, ldc);
+        gemm_run(o, false, r1 - r0, N, rows, att + int64_t(r0) * rows, rows, S + b * s_stride, nullptr, lds, c, ldc);
         add_bias(c, r1 - r0, N, ldc, bias);
     });
 }
@@ -74,6 +108,10 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
     const int Fo = c.out_feats(), FF = c.ff_size;
     if (B < 1 || B > st.max_batch) fail("forward: batch %d outside [1, %d] of this state", B, st.max_batch);
     const float * pe = m.pe.data(); // row r = pe[r, 0, :]
+    const gemm_options & g = st.gemm, & g32 = st.gemm_fp32;
+    const bool bf16 = g.precision == gemm_precision::bf16;
+    stage_clock clk{st.profile};
+    if (st.profile) st.profile->forwards++;
 
     // 1. Prefix injection into the model input (every step; the output's prefix is not pasted).
     const size_t motion_len = size_t(N) * F;
@@ -90,10 +128,10 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
         if (t < 0 || t >= m.pe_rows) fail("forward: timestep %lld outside the positional table", (long long) t);
         std::memcpy(st.tok2.data() + size_t(b) * D, pe + t * D, size_t(D) * sizeof(float));
     }
-    gemm(true, B, D, D, st.tok2.data(), D, m.time_w0.data(), D, st.tok.data(), D);
+    gemm_run(g32, true, B, D, D, st.tok2.data(), D, m.time_w0.data(), nullptr, D, st.tok.data(), D);
     add_bias(st.tok.data(), B, D, D, m.time_b0.data());
     silu(st.tok.data(), size_t(B) * D);
-    gemm(true, B, D, D, st.tok.data(), D, m.time_w2.data(), D, st.tok2.data(), D);
+    gemm_run(g32, true, B, D, D, st.tok.data(), D, m.time_w2.data(), nullptr, D, st.tok2.data(), D);
     add_bias(st.tok2.data(), B, D, D, m.time_b2.data());
     if (c.text_cond) {
         add_bias(st.tok2.data(), B, D, D, m.text_b.data());
@@ -101,7 +139,7 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
             const int E = c.text_embed_dim;
             for (int b = 0; b < B; ++b) {
                 if (in.text_keep && in.text_keep[b] == 0.0f) continue; // masked: embed_text(0) = bias
-                gemm(true, 1, D, E, in.text_embed + size_t(b) * E, E, m.text_w.data(), E, st.tok2.data() + size_t(b) * D, D, 1.0f);
+                gemm_run(g32, true, 1, D, E, in.text_embed + size_t(b) * E, E, m.text_w.data(), nullptr, E, st.tok2.data() + size_t(b) * D, D, 1.0f);
             }
         }
     }
@@ -110,13 +148,16 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
         for (int j = 0; j < D; ++j) row[j] = st.tok2[size_t(b) * D + j] + pe[j];
     }
 
+    clk.mark(forward_profile::embed);
+
     // 3. Input process into rows 1..N of each sample, then + pe[1..N].
     if (c.use_gcn) {
-        gemm(pool, false, B * N, D, F, st.x_in.data(), F, m.input_w.data(), D, st.support.data(), D);
-        mix_frames(pool, B, N, D, m.input_att.data(), st.support.data(), int64_t(N) * D, D, st.h.data() + D, int64_t(S) * D, D, m.input_b.data());
+        gemm_run(g, pool, false, B * N, D, F, st.x_in.data(), F, m.input_w.data(), st.input_w16, D, st.support.data(), D);
+        mix_frames(g, pool, B, N, D, m.input_att.data(), st.support.data(), int64_t(N) * D, D, st.h.data() + D, int64_t(S) * D, D, m.input_b.data());
     } else {
         for (int b = 0; b < B; ++b)
-            linear(pool, st.x_in.data() + size_t(b) * motion_len, N, F, m.input_w.data(), D, m.input_b.data(), st.h.data() + (size_t(b) * S + 1) * D);
+            linear(g, pool, st.x_in.data() + size_t(b) * motion_len, N, F, m.input_w.data(), st.input_w16, D, m.input_b.data(),
+                   st.h.data() + (size_t(b) * S + 1) * D);
     }
     if (trace) {
         trace->input.assign(size_t(B) * N * D, 0.0f);
@@ -132,45 +173,55 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
             for (int j = 0; j < D; ++j) row[j] += p[j];
         }
     });
+    clk.mark(forward_profile::input);
 
     // 4. Post-norm transformer encoder layers.
     const int M = B * S;
     const float scale = 1.0f / std::sqrt(float(hd));
     for (int l = 0; l < c.num_layers; ++l) {
         const mdmp_layer & L = m.layers[size_t(l)];
-        linear(pool, st.h.data(), M, D, L.qkv_w.data(), 3 * D, L.qkv_b.data(), st.qkv.data());
+        const forward_state::layer_bf16 w16 = bf16 ? st.w16[size_t(l)] : forward_state::layer_bf16{};
+        linear(g, pool, st.h.data(), M, D, L.qkv_w.data(), w16.qkv, 3 * D, L.qkv_b.data(), st.qkv.data());
+        clk.mark(forward_profile::qkv);
         pool.run(B * H, [&](int task, int thread) {
             const int b = task / H, hh = task % H;
             const float * q = st.qkv.data() + size_t(b) * S * 3 * D + size_t(hh) * hd;
             const float * k = q + D;
             const float * v = q + 2 * D;
             float * sc = st.scores.data() + size_t(thread) * st.scores_stride;
-            gemm(true, S, S, hd, q, 3 * D, k, 3 * D, sc, S);
+            gemm_run(g, true, S, S, hd, q, 3 * D, k, nullptr, 3 * D, sc, S);
             for (size_t i = 0; i < size_t(S) * S; ++i) sc[i] *= scale;
             softmax_rows(sc, S, S, S);
-            gemm(false, S, hd, S, sc, S, v, 3 * D, st.attn.data() + size_t(b) * S * D + size_t(hh) * hd, D);
+            gemm_run(g, false, S, hd, S, sc, S, v, nullptr, 3 * D, st.attn.data() + size_t(b) * S * D + size_t(hh) * hd, D);
         });
-        linear(pool, st.attn.data(), M, D, L.out_w.data(), D, L.out_b.data(), st.tmp.data());
+        clk.mark(forward_profile::attention);
+        linear(g, pool, st.attn.data(), M, D, L.out_w.data(), w16.out, D, L.out_b.data(), st.tmp.data());
+        clk.mark(forward_profile::out_proj);
         pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
             residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln1_w.data(), L.ln1_b.data(), c.layer_norm_eps);
         });
-        linear(pool, st.h.data(), M, D, L.ff1_w.data(), FF, L.ff1_b.data(), st.ff.data(),
+        clk.mark(forward_profile::norm);
+        linear(g, pool, st.h.data(), M, D, L.ff1_w.data(), w16.ff1, FF, L.ff1_b.data(), st.ff.data(),
                c.activation == activation_kind::gelu ? epilogue::gelu : epilogue::relu);
-        linear(pool, st.ff.data(), M, FF, L.ff2_w.data(), D, L.ff2_b.data(), st.tmp.data());
+        clk.mark(forward_profile::ff1);
+        linear(g, pool, st.ff.data(), M, FF, L.ff2_w.data(), w16.ff2, D, L.ff2_b.data(), st.tmp.data());
+        clk.mark(forward_profile::ff2);
         pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
             residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln2_w.data(), L.ln2_b.data(), c.layer_norm_eps);
         });
+        clk.mark(forward_profile::norm);
         if (trace) trace->layers.emplace_back(st.h.begin(), st.h.begin() + size_t(M) * D);
     }
 
     // 5. Output process on rows 1..N (the timestep token is dropped).
     if (c.use_gcn) {
-        gemm(pool, false, M, Fo, D, st.h.data(), D, m.output_w.data(), Fo, st.support.data(), Fo);
-        mix_frames(pool, B, N, Fo, m.output_att.data(), st.support.data() + Fo, int64_t(S) * Fo, Fo, out, int64_t(N) * Fo, Fo, m.output_b.data());
+        gemm_run(g, pool, false, M, Fo, D, st.h.data(), D, m.output_w.data(), st.output_w16, Fo, st.support.data(), Fo);
+        mix_frames(g, pool, B, N, Fo, m.output_att.data(), st.support.data() + Fo, int64_t(S) * Fo, Fo, out, int64_t(N) * Fo, Fo, m.output_b.data());
     } else {
         for (int b = 0; b < B; ++b)
-            linear(pool, st.h.data() + (size_t(b) * S + 1) * D, N, D, m.output_w.data(), Fo, m.output_b.data(), out + size_t(b) * N * Fo);
+            linear(g, pool, st.h.data() + (size_t(b) * S + 1) * D, N, D, m.output_w.data(), st.output_w16, Fo, m.output_b.data(), out + size_t(b) * N * Fo);
     }
+    clk.mark(forward_profile::output);
 }
 
 double forward_flops(const model_config & c) {

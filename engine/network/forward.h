@@ -1,6 +1,7 @@
 // MDMP forward pass: x_t (+ prefix, timestep, text) -> x̂0 (and variance channels), reference §1.
 // The model is immutable; forward_state holds every buffer, sized once for a maximum batch.
 #pragma once
+#include "engine/network/gemm-backend.h"
 #include "engine/network/model.h"
 #include "engine/core/thread-pool.h"
 
@@ -43,12 +44,32 @@ struct aligned64 {
 };
 using fvec = std::vector<float, aligned64<float>>;
 
+// Seconds per stage, summed over forwards (benchmarks; forward times stages only when given one).
+struct forward_profile {
+    enum stage { embed, input, qkv, attention, out_proj, norm, ff1, ff2, output, n_stages };
+    double seconds[n_stages] = {};
+    int forwards = 0;
+    static const char * name(int s);
+};
+
 struct forward_state {
-    forward_state(const mdmp_model & model, int max_batch, thread_pool & pool);
+    // `gemm` automatic is resolved here, by a probe on this state's shapes (gemm-backend.h).
+    forward_state(const mdmp_model & model, int max_batch, thread_pool & pool, gemm_options gemm = default_gemm_options());
 
     const mdmp_model & model;
     thread_pool & pool;
     int max_batch;
+    gemm_options gemm;       // resolved: openblas or onednn, fp32 or bf16
+    gemm_options gemm_fp32;  // the same library in fp32, for the small embedding products
+    forward_profile * profile = nullptr;
+
+    // bf16 weight matrices (model.bf16), set with bf16 precision only.
+    struct layer_bf16 {
+        const bf16_t *qkv = nullptr, *out = nullptr, *ff1 = nullptr, *ff2 = nullptr;
+    };
+    std::vector<layer_bf16> w16;
+    const bf16_t * input_w16 = nullptr;
+    const bf16_t * output_w16 = nullptr;
 
     fvec x_in;    // [B, N, F]
     fvec h;       // [B, S, D]

@@ -119,4 +119,23 @@ mdmp_model load_model(std::span<const uint8_t> bytes, const std::string & name) 
     return load_model_from(std::make_shared<safetensors_file>(bytes, name));
 }
 
+const bf16_t * bf16_weights::get(const std::string & name, std::span<const float> w) {
+    std::lock_guard lock(mu_);
+    auto it = by_name_.find(name);
+    if (it == by_name_.end()) {
+        it = by_name_.emplace(name, std::vector<bf16_t>(w.size())).first;
+        to_bf16(w.data(), it->second.data(), w.size());
+    } else if (it->second.size() != w.size()) {
+        fail("bf16 weights: %s has %zu values, its copy %zu", name.c_str(), w.size(), it->second.size());
+    }
+    return it->second.data();
+}
+
+size_t bf16_weights::bytes() const {
+    std::lock_guard lock(mu_);
+    size_t n = 0;
+    for (const auto & [k, v] : by_name_) n += v.size() * sizeof(bf16_t);
+    return n;
+}
+
 } // namespace mdmp

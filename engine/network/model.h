@@ -2,8 +2,11 @@
 #pragma once
 #include "engine/network/model-config.h"
 #include "engine/formats/safetensors.h"
+#include "engine/network/gemm-onednn.h"
 
+#include <map>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -19,6 +22,18 @@ struct mdmp_layer {
     fspan ff2_w, ff2_b;   // linear2.*               [D, ff], [D]
     fspan ln1_w, ln1_b;   // norm1.*                 [D]
     fspan ln2_w, ln2_b;   // norm2.*                 [D]
+};
+
+// bf16 copies of weight matrices by tensor name, made on first use (bf16 GEMMs) and shared by every
+// copy of the model and every forward state: the model's own tensors stay read-only views.
+class bf16_weights {
+public:
+    const bf16_t * get(const std::string & name, std::span<const float> w);
+    size_t bytes() const;
+
+private:
+    mutable std::mutex mu_;
+    std::map<std::string, std::vector<bf16_t>> by_name_;
 };
 
 struct mdmp_model {
@@ -42,6 +57,7 @@ struct mdmp_model {
     size_t n_params = 0;  // learnable parameters (tables and normalisation excluded)
 
     std::shared_ptr<const safetensors_file> file; // keeps the mapping alive
+    std::shared_ptr<bf16_weights> bf16 = std::make_shared<bf16_weights>();
 };
 
 // Loads and checks a model file; throws mdmp::error naming the file and the tensor or field.

@@ -59,7 +59,7 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
     humanml::normalize({motion.data(), size_t(G_used) * F}, model.mean, model.std);
 
     noise_source noise = req.noise_file.empty() ? noise_source::seeded_with(req.seed) : noise_source::from_npy(req.noise_file, c.diffusion_steps, R, N, F);
-    sampler smp(model, pool, R);
+    sampler smp(model, pool, R, req.gemm);
     denoising_fluctuation fluct(R, N, F);
     const bool want_fluct = req.denoising_fluctuation && c.representation == "hml_vec";
     std::vector<float> x0_feat, x0_xyz;

@@ -28,6 +28,9 @@ struct prediction_request {
     // (whose root drift over the prefix then moves the whole future). On by default, as in `mdmp predict`.
     bool observed_prefix = true;
     std::string input_name;         // stored with the results
+    // The network's GEMM library and precision (`mdmp predict --gemm/--precision`); the engine's default
+    // unless set. automatic: the faster library measured on this prediction's shapes.
+    gemm_options gemm = default_gemm_options();
 };
 
 // Progress as the sampler runs; x0_xyz is the current x̂0 of every repetition as positions [R, N, 22, 3]

@@ -90,3 +90,25 @@ TEST(Forward, TextMaskingAndPrefixInjection) {
         EXPECT_GT(max_abs_diff(a.data(), b.data(), n_out), 1e-4f) << name;
     }
 }
+
+// bf16 GEMM inputs (oneDNN): close to the fp32 reference, but visibly rounded (not silently fp32).
+TEST(Forward, Bf16StaysNearTheReference) {
+    if (!onednn_available()) GTEST_SKIP() << "built without oneDNN";
+    mdmp_model m = load_model(fixture("tiny_lv.model.safetensors"));
+    golden_forward gf("tiny_lv");
+    thread_pool pool(2);
+    forward_state st(m, gf.B, pool, {gemm_backend::onednn, gemm_precision::bf16});
+    const auto & c = m.config;
+    std::vector<float> out(size_t(gf.B) * c.n_frames * c.out_feats());
+    forward(st, gf.inputs(m), out.data());
+    auto ref = gf.g.f32("forward.out", {gf.B, c.n_frames, c.out_feats()});
+    const float d = max_abs_diff(out.data(), ref.data(), out.size());
+    EXPECT_LE(d, 0.02f * max_abs(ref.data(), ref.size()));
+    EXPECT_GT(d, 1e-5f) << "bf16 path gave fp32 results";
+    EXPECT_GT(m.bf16->bytes(), 0u);
+    // A second state reuses the model's converted weights.
+    const size_t bytes = m.bf16->bytes();
+    forward_state st2(m, 1, pool, {gemm_backend::onednn, gemm_precision::bf16});
+    EXPECT_EQ(m.bf16->bytes(), bytes);
+    EXPECT_EQ(st2.w16[0].qkv, st.w16[0].qkv);
+}

@@ -1,0 +1,45 @@
+// Which GEMM library and precision the network runs on: OpenBLAS fp32 (gemm.h, always built) or
+// oneDNN fp32/bf16 (gemm-onednn.h, when built with it). `automatic` is resolved per forward state by a
+// short timed probe on its own shapes; a resolved choice is deterministic in its results.
+#pragma once
+#include "engine/core/thread-pool.h"
+#include "engine/network/gemm-onednn.h"
+
+#include <string>
+
+namespace mdmp {
+
+enum class gemm_backend { automatic, openblas, onednn };
+enum class gemm_precision { fp32, bf16 };
+
+struct gemm_options {
+    gemm_backend backend = gemm_backend::openblas;
+    gemm_precision precision = gemm_precision::fp32;
+};
+
+const char * gemm_backend_name(gemm_backend b);     // "auto", "openblas", "onednn"
+const char * gemm_precision_name(gemm_precision p); // "fp32", "bf16"
+// From the CLI/JSON spellings; throws (one line, naming `where`) on an unknown name or a choice this
+// build cannot run (oneDNN absent; bf16 on OpenBLAS, which has no bf16 GEMM).
+gemm_options parse_gemm_options(const std::string & backend, const std::string & precision, const char * where = "--gemm");
+void check_gemm_options(const gemm_options & o, const char * where = "--gemm");
+
+// What forward states get when the caller names nothing: OpenBLAS fp32, unless set otherwise
+// (tests run their parity suites on each backend through this).
+gemm_options default_gemm_options();
+void set_default_gemm_options(const gemm_options & o);
+
+// Resolves `automatic`: times an [M, K]·[N, K]ᵀ product split over the pool on each available
+// backend at the given precision and returns the faster (bf16: oneDNN, the only bf16 backend).
+gemm_options resolve_gemm_options(gemm_options o, thread_pool & pool, int M, int N, int K);
+
+// One product in the calling thread on the chosen (resolved) backend. Bh: B already in bf16 (a weight
+// converted at load), used with bf16 precision; otherwise B is read as f32.
+void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh, int ldb, float * C,
+              int ldc, float beta = 0.0f);
+
+// The same split by rows over the pool (as gemm(pool, ...) in gemm.h).
+void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh,
+              int ldb, float * C, int ldc, float beta = 0.0f);
+
+} // namespace mdmp

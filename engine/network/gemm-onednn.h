@@ -1,0 +1,33 @@
+// Row-major GEMMs through oneDNN's matmul (fp32, and bf16 inputs with f32 accumulation and output).
+// Debian's oneDNN 2.6 threads through OpenMP; every call here runs in the calling thread only (its
+// OpenMP thread count is set to 1 on first use), and the engine's pool splits the work, as for
+// OpenBLAS (gemm.h), so no OpenMP team ever competes with the pool for the cores.
+// Without oneDNN at build time onednn_available() is false and the calls throw.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace mdmp {
+
+using bf16_t = uint16_t; // bfloat16 bits
+
+bool onednn_available();
+
+// C[M,N] = A[M,K] · op(B) + beta·C, op(B) = B[K,N] or, with trans_b, B[N,K]ᵀ; in the calling thread.
+void onednn_sgemm(bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, int ldb, float * C, int ldc, float beta = 0.0f);
+
+// The same product with A and B rounded to bfloat16 (B given in f32, or already converted in Bh with
+// the same layout and ldb); f32 accumulation and output.
+void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh, int ldb, float * C, int ldc,
+                      float beta = 0.0f);
+
+// Round to nearest even (NaN stays NaN).
+void to_bf16(const float * x, bf16_t * y, size_t n);
+float bf16_to_float(bf16_t h);
+
+// The implementation oneDNN picks for a 512³ product ("brg:avx512_core", ...), for benchmark records.
+std::string onednn_kernel_name(bool bf16);
+std::string onednn_version();
+
+} // namespace mdmp
