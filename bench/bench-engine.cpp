@@ -2,12 +2,18 @@
 // A random-weight model file is written once to $TMPDIR; the PyTorch peer (bench/torch_peer.py) loads the
 // same file. GFLOP/s counts GEMM FLOPs only (engine/network/forward.cpp: forward_flops).
 #include "engine/network/gemm.h"
+#include "engine/network/gemm-backend.h"
 #include "engine/network/model.h"
 #include "engine/diffusion/sampler.h"
+#include "engine/prediction/builtin-assets.h"
+#include "engine/prediction/pipeline.h"
+#include "engine/prediction/prediction.h"
 
 #include <benchmark/benchmark.h>
 #include <cblas.h>
 
+#include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -105,10 +111,30 @@ thread_pool & pool() {
     return p;
 }
 
+// Benchmark argument for the GEMM backend: 0 OpenBLAS fp32, 1 oneDNN fp32, 2 oneDNN bf16.
+gemm_options backend_arg(int64_t k) {
+    if (k == 1) return {gemm_backend::onednn, gemm_precision::fp32};
+    if (k == 2) return {gemm_backend::onednn, gemm_precision::bf16};
+    return {gemm_backend::openblas, gemm_precision::fp32};
+}
+bool backend_skipped(benchmark::State & state, int64_t k) {
+    if (k == 0 || onednn_available()) return false;
+    state.SkipWithError("built without oneDNN");
+    return true;
+}
+
+// Per-stage milliseconds per forward as counters (the profile of docs/benchmarks.md).
+void profile_counters(benchmark::State & state, const forward_profile & p) {
+    if (p.forwards == 0) return;
+    const char * keys[forward_profile::n_stages] = {"ms_embed", "ms_input", "ms_qkv", "ms_attention", "ms_out_proj", "ms_norm", "ms_ff1", "ms_ff2", "ms_output"};
+    for (int s = 0; s < forward_profile::n_stages; ++s) state.counters[keys[s]] = 1e3 * p.seconds[s] / p.forwards;
+}
+
 void BM_forward(benchmark::State & state) {
     const int B = int(state.range(0));
+    if (backend_skipped(state, state.range(1))) return;
     const mdmp_model & m = model(true, false);
-    forward_state st(m, B, pool());
+    forward_state st(m, B, pool(), backend_arg(state.range(1)));
     const auto & c = m.config;
     std::mt19937 rng(2);
     std::normal_distribution<float> n;
@@ -122,10 +148,15 @@ void BM_forward(benchmark::State & state) {
     in.motion = x.data();
     in.prefix_frames = c.prefix_frames;
     forward(st, in, out.data()); // warm-up
+    forward_profile prof;
     for (auto _ : state) {
         forward(st, in, out.data());
         benchmark::DoNotOptimize(out.data());
     }
+    // Stage times from separate forwards, so the clock reads do not touch the timed ones.
+    st.profile = &prof;
+    for (int k = 0; k < 2; ++k) forward(st, in, out.data());
+    profile_counters(state, prof);
     state.counters["GFLOP/s"] = benchmark::Counter(forward_flops(c) * B, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
     state.counters["threads"] = pool().size();
 }
@@ -135,9 +166,12 @@ void BM_forward(benchmark::State & state) {
 void BM_sample(benchmark::State & state) {
     const int R = int(state.range(0));
     const bool text = state.range(1) != 0;
+    if (backend_skipped(state, state.range(2))) return;
     const mdmp_model & m = model(true, text);
     const auto & c = m.config;
-    sampler smp(m, pool(), R);
+    sampler smp(m, pool(), R, backend_arg(state.range(2)));
+    forward_profile prof;
+    smp.set_profile(&prof);
     std::vector<float> motion(size_t(c.n_frames) * c.n_feats, 0.1f), emb(size_t(c.text_embed_dim), 0.3f);
     noise_source noise = noise_source::seeded_with(10);
     sample_request req;
@@ -153,6 +187,7 @@ void BM_sample(benchmark::State & state) {
         benchmark::DoNotOptimize(r.sample.data());
     }
     state.counters["passes"] = passes;
+    profile_counters(state, prof);
     state.counters["GFLOP/s"] = benchmark::Counter(forward_flops(c) * R * passes * c.diffusion_steps, benchmark::Counter::kIsIterationInvariantRate,
                                                    benchmark::Counter::kIs1000);
 }
@@ -171,10 +206,97 @@ void BM_sgemm_peak(benchmark::State & state) {
     state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
 }
 
+// The GEMM ceiling of one backend: an n³ product split by rows over the engine's pool, as the network
+// runs its projections (B a weight: bf16 pre-converted, as the model's are).
+void BM_gemm_ceiling(benchmark::State & state) {
+    const int n = int(state.range(0));
+    if (backend_skipped(state, state.range(1))) return;
+    const gemm_options o = backend_arg(state.range(1));
+    std::vector<float> A(size_t(n) * n, 0.5f), B(size_t(n) * n, 0.25f), C(size_t(n) * n);
+    std::vector<bf16_t> Bh(B.size());
+    to_bf16(B.data(), Bh.data(), B.size());
+    const bf16_t * bh = o.precision == gemm_precision::bf16 ? Bh.data() : nullptr;
+    blas_use_caller_threads();
+    gemm_run(o, pool(), true, n, n, n, A.data(), n, B.data(), bh, n, C.data(), n);
+    for (auto _ : state) {
+        gemm_run(o, pool(), true, n, n, n, A.data(), n, B.data(), bh, n, C.data(), n);
+        benchmark::DoNotOptimize(C.data());
+    }
+    state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+}
+
+// The built-in model on the demo clip (01_01.bvh from 0.05 s, uniform skeleton, its text), 10 guided
+// repetitions: the whole prediction, and the latency of its first x̂0 preview (request to the first
+// step's positions, sampler set-up included).
+void BM_builtin_predict(benchmark::State & state) {
+    if (backend_skipped(state, state.range(1))) return;
+    const bool preview_only = state.range(0) == 0;
+    const std::string bvh = "/usr/share/assimp/models/BVH/01_01.bvh";
+    if (!std::filesystem::exists(bvh)) {
+        state.SkipWithError("no demo clip (assimp-testmodels)");
+        return;
+    }
+    const mdmp_model m = load_model_or_builtin(builtin_model_name);
+    input_request in;
+    in.motion_path = bvh;
+    in.motion.start_s = 0.05;
+    in.uniform_skeleton = true;
+    in.text = "playground - forward jumps, turn around";
+    prediction_request req;
+    req.reps = 10;
+    req.seed = 10;
+    req.gemm = backend_arg(state.range(1));
+    const prepared_input p = prepare_input(m, in, req);
+    forward_profile prof;
+    double first = 0, sampled = 0;
+    for (auto _ : state) {
+        prediction_callbacks cb;
+        cb.want_x0 = true;
+        cb.profile = &prof;
+        const auto t0 = std::chrono::steady_clock::now();
+        cb.on_step = [&](const prediction_progress & s) {
+            const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            if (s.step == 0) first = t;
+            if (s.step + 1 == s.steps) sampled = t;
+            return !preview_only;
+        };
+        try {
+            prediction_results r = run_prediction(m, pool(), p.request, cb);
+            benchmark::DoNotOptimize(r.pred_xyz.data());
+        } catch (const sample_cancelled &) {
+        }
+    }
+    state.counters["first_preview_s"] = first;
+    if (!preview_only) {
+        state.counters["sampling_s"] = sampled;
+        state.counters["GFLOP"] = forward_flops(m.config) * 2 * req.reps * m.config.diffusion_steps / 1e9;
+        profile_counters(state, prof);
+    }
+}
+
 } // namespace
 
+BENCHMARK(BM_gemm_ceiling)->Args({2048, 0})->Args({2048, 1})->Args({2048, 2})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_sgemm_peak)->Arg(2048)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_forward)->Arg(1)->Arg(2)->Arg(20)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_sample)->Args({1, 1})->Args({10, 1})->Args({1, 0})->Args({10, 0})->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_forward)->Args({1, 0})->Args({2, 0})->Args({20, 0})->Args({1, 1})->Args({20, 1})->Args({1, 2})->Args({20, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_sample)->Args({1, 1, 0})->Args({10, 1, 0})->Args({1, 0, 0})->Args({10, 0, 0})->Args({10, 0, 1})->Args({10, 0, 2})
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
+BENCHMARK(BM_builtin_predict)->Args({0, 0})->Args({0, 1})->Args({0, 2})->Args({1, 0})->Args({1, 1})->Args({1, 2})
+    ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 
-BENCHMARK_MAIN();
+// --kernels: prints the kernels the GEMM libraries chose on this machine (for the run's record).
+int main(int argc, char ** argv) {
+    for (int i = 1; i < argc; ++i)
+        if (std::string(argv[i]) == "--kernels") {
+            blas_use_caller_threads();
+            std::printf("openblas_core=%s\nonednn=%s\nonednn_f32=%s\nonednn_bf16=%s\n", blas_core_name(), onednn_version().c_str(),
+                        onednn_available() ? onednn_kernel_name(false).c_str() : "none", onednn_available() ? onednn_kernel_name(true).c_str() : "none");
+            return 0;
+        }
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
+    return 0;
+}

@@ -22,17 +22,17 @@ print()
 print("| job | engine | PyTorch | speed-up | engine GFLOP/s (% of sgemm peak) |")
 print("|---|---|---|---|---|")
 for B in (1, 2, 20):
-    t, g = e("BM_forward/%d/real_time" % B)
+    t, g = e("BM_forward/%d/0/real_time" % B)
     pt = tor["forward_%d" % B]
     print("| forward, batch %d | %.1f ms | %.1f ms | %.2fx | %.0f (%.0f %%) |" % (B, t * 1e3, pt * 1e3, pt / t, g, 100 * g / peak))
 for R in (1, 10):
-    t, g = e("BM_sample/%d/1/real_time" % R)
+    t, g = e("BM_sample/%d/1/0/real_time" % R)
     for mode, label in (("concat", "both passes batched"), ("upstream", "two separate passes, as upstream")):
         pt = tor["sample_%d_%s" % (R, mode)]
         print("| 50-step guided sample, %d rep%s, text model (PyTorch: %s) | %.2f s | %.2f s | %.2fx | %.0f (%.0f %%) |"
               % (R, "s" if R > 1 else "", label, t, pt, pt / t, g, 100 * g / peak))
 for R in (1, 10):
-    t, g = e("BM_sample/%d/0/real_time" % R)
+    t, g = e("BM_sample/%d/0/0/real_time" % R)
     pt = tor["sample_%d_upstream" % R]
     print("| 50-step sample, %d rep%s, upstream-converted model (engine: one pass; PyTorch: two, as upstream) | %.2f s | %.2f s | %.2fx | %.0f (%.0f %%) |"
           % (R, "s" if R > 1 else "", t, pt, pt / t, g, 100 * g / peak))

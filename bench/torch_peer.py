@@ -7,7 +7,11 @@ torch.inference_mode. Run with OMP_WAIT_POLICY=PASSIVE (see docs/benchmarks.md: 
 torch loses 3-4x to thread oversubscription on 2 cores, which would flatter the engine).
 
     OMP_WAIT_POLICY=PASSIVE /usr/bin/python3 bench/torch_peer.py --dir /tmp/mdmp-bench [--json out.json]
+
+--bf16 runs under torch.autocast("cpu", dtype=torch.bfloat16) (bf16 matmuls, f32 elsewhere);
+--jobs forward_20,sample_10_single limits the run to those jobs (bench/run.sh's backend comparison).
 """
+import contextlib
 import argparse
 import json
 import os
@@ -25,13 +29,16 @@ import mdmp_ref  # noqa: E402
 import diffusion_ref  # noqa: E402
 
 
+AMP = contextlib.nullcontext
+
+
 def time_forward(model, cfg, B, budget=4.0):
     N, F = cfg["n_frames"], cfg["n_feats"]
     g = torch.Generator().manual_seed(2)
     x = torch.randn(B, N, F, generator=g)
     t = torch.full((B,), 25, dtype=torch.int64)
     keep = torch.ones(B)
-    with torch.inference_mode():
+    with torch.inference_mode(), AMP():
         for _ in range(2):
             model(x, t, x, None, keep)
         times = []
@@ -56,7 +63,7 @@ def time_sample(model, cfg, R, mode, guidance=2.5):
     x = torch.randn(R, N, F, generator=g)
     ones, zeros = torch.ones(R), torch.zeros(R)
     start = time.perf_counter()
-    with torch.inference_mode():
+    with torch.inference_mode(), AMP():
         for k in range(T):
             t = torch.full((R,), T - 1 - k, dtype=torch.int64)
             if mode == "upstream":
@@ -71,7 +78,7 @@ def time_sample(model, cfg, R, mode, guidance=2.5):
             else:
                 out = model(x, t, motion, text, ones)
             noise = torch.randn(R, N, F, generator=g)
-            x, _, _ = diff.p_sample(out, x, t, noise)
+            x, _, _ = diff.p_sample(out.float(), x, t, noise)
     return time.perf_counter() - start
 
 
@@ -81,10 +88,27 @@ def main():
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--json")
     ap.add_argument("--skip-sample", action="store_true")
+    ap.add_argument("--bf16", action="store_true", help="bf16 autocast")
+    ap.add_argument("--jobs", help="comma-separated: forward_20, sample_10_single, ...")
     a = ap.parse_args()
     torch.set_num_threads(a.threads)
-    res = {"torch": torch.__version__, "threads": a.threads, "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY", "")}
+    res = {"torch": torch.__version__, "threads": a.threads, "OMP_WAIT_POLICY": os.environ.get("OMP_WAIT_POLICY", ""), "bf16": a.bf16}
+    global AMP
+    if a.bf16:
+        AMP = lambda: torch.autocast("cpu", dtype=torch.bfloat16)  # noqa: E731
     model, cfg, _ = mdmp_ref.load_model(os.path.join(a.dir, "full-lv.model.safetensors"))
+    if a.jobs:
+        for job in a.jobs.split(","):
+            kind, n = job.split("_")[0], int(job.split("_")[1])
+            if kind == "forward":
+                res[job] = time_forward(model, cfg, n)[0]
+            else:
+                res[job] = time_sample(model, cfg, n, job.split("_")[2])
+            print("torch %s%s %.3f s" % (job, " (bf16 autocast)" if a.bf16 else "", res[job]), flush=True)
+        if a.json:
+            with open(a.json, "w") as f:
+                json.dump(res, f, indent=1)
+        return
     for B in (1, 2, 20):
         med, best = time_forward(model, cfg, B)
         res["forward_%d" % B] = med

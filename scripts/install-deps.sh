@@ -4,7 +4,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake ninja-build pkg-config git
-  libeigen3-dev libopenblas-dev libopenblas0-pthread nlohmann-json3-dev zlib1g-dev
+  libeigen3-dev libopenblas-dev libopenblas0-pthread libdnnl-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-torch python3-numpy
   assimp-testmodels

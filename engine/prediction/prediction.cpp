@@ -60,6 +60,7 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
 
     noise_source noise = req.noise_file.empty() ? noise_source::seeded_with(req.seed) : noise_source::from_npy(req.noise_file, c.diffusion_steps, R, N, F);
     sampler smp(model, pool, R, req.gemm);
+    smp.set_profile(cb.profile);
     denoising_fluctuation fluct(R, N, F);
     const bool want_fluct = req.denoising_fluctuation && c.representation == "hml_vec";
     std::vector<float> x0_feat, x0_xyz;

@@ -42,6 +42,7 @@ struct prediction_progress {
 struct prediction_callbacks {
     std::function<bool(const prediction_progress &)> on_step;
     bool want_x0 = false;
+    forward_profile * profile = nullptr; // per-stage forward times are added here (benchmarks)
 };
 
 // Positions [clips, frames, 22, 3] from model features [clips, frames, F]; each clip is recovered on its
