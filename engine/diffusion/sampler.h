@@ -54,7 +54,7 @@ std::string guidance_note(const model_config & c, float guidance, bool has_text)
 
 class sampler {
 public:
-    // gemm: the network's GEMM backend and precision (automatic: probed on this sampler's shapes).
+    // gemm: the network's GEMM backend and precision (automatic: resolved by gemm-backend.h's rule).
     sampler(const mdmp_model & model, thread_pool & pool, int max_reps, gemm_options gemm = default_gemm_options());
 
     const gemm_options & gemm() const { return fwd_.gemm; }

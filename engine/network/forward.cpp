@@ -23,7 +23,7 @@ forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, g
     const model_config & c = m.config;
     const size_t B = size_t(max_b), N = size_t(c.n_frames), S = size_t(c.seq_len()), D = size_t(c.latent_dim);
     check_gemm_options(g, "forward");
-    gemm = resolve_gemm_options(g, p, int(B * S), c.ff_size, c.latent_dim);
+    gemm = resolve_gemm_options(g);
     gemm_fp32 = {gemm.backend, gemm_precision::fp32};
     if (gemm.precision == gemm_precision::bf16) {
         bf16_weights & w = *m.bf16;

@@ -53,7 +53,7 @@ struct forward_profile {
 };
 
 struct forward_state {
-    // `gemm` automatic is resolved here, by a probe on this state's shapes (gemm-backend.h).
+    // `gemm` automatic is resolved here (gemm-backend.h).
     forward_state(const mdmp_model & model, int max_batch, thread_pool & pool, gemm_options gemm = default_gemm_options());
 
     const mdmp_model & model;

@@ -4,7 +4,6 @@
 #include "engine/network/gemm.h"
 
 #include <algorithm>
-#include <chrono>
 #include <mutex>
 #include <vector>
 
@@ -84,27 +83,15 @@ void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, i
     });
 }
 
-gemm_options resolve_gemm_options(gemm_options o, thread_pool & pool, int M, int N, int K) {
+gemm_options resolve_gemm_options(gemm_options o) {
     if (o.backend != gemm_backend::automatic) return o;
     if (!onednn_available()) return {gemm_backend::openblas, o.precision};
     if (o.precision == gemm_precision::bf16) return {gemm_backend::onednn, o.precision};
-    // Enough rows for every thread, few enough that the probe stays in the milliseconds.
-    M = std::clamp(M, 64, 1024);
-    std::vector<float> A(size_t(M) * K, 0.5f), B(size_t(N) * K, 0.25f), C(size_t(M) * N);
-    double best_time = 0;
-    gemm_backend best = gemm_backend::openblas;
-    for (gemm_backend b : {gemm_backend::openblas, gemm_backend::onednn}) {
-        const gemm_options t{b, gemm_precision::fp32};
-        gemm_run(t, pool, true, M, N, K, A.data(), K, B.data(), nullptr, K, C.data(), N); // warm-up (primitive creation)
-        double s = 1e30;
-        for (int rep = 0; rep < 3; ++rep) {
-            const auto t0 = std::chrono::steady_clock::now();
-            gemm_run(t, pool, true, M, N, K, A.data(), K, B.data(), nullptr, K, C.data(), N);
-            s = std::min(s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-        }
-        if (b == gemm_backend::openblas || s < best_time) best_time = s, best = b;
-    }
-    return {best, o.precision};
+    // oneDNN's AVX-512 brgemm kernels match or beat Debian's OpenBLAS at every shape of the network
+    // (docs/benchmarks.md); on CPUs without them OpenBLAS stays. A rule, not a timing, so that the same
+    // seed gives the same file on every run.
+    static const bool avx512 = onednn_kernel_name(false).find("avx512") != std::string::npos;
+    return {avx512 ? gemm_backend::onednn : gemm_backend::openblas, o.precision};
 }
 
 } // namespace mdmp

@@ -1,6 +1,6 @@
 // Which GEMM library and precision the network runs on: OpenBLAS fp32 (gemm.h, always built) or
-// oneDNN fp32/bf16 (gemm-onednn.h, when built with it). `automatic` is resolved per forward state by a
-// short timed probe on its own shapes; a resolved choice is deterministic in its results.
+// oneDNN fp32/bf16 (gemm-onednn.h, when built with it). `automatic` is resolved per forward state by
+// a fixed rule (no timing), so the same inputs give the same results on a machine.
 #pragma once
 #include "engine/core/thread-pool.h"
 #include "engine/network/gemm-onednn.h"
@@ -29,9 +29,9 @@ void check_gemm_options(const gemm_options & o, const char * where = "--gemm");
 gemm_options default_gemm_options();
 void set_default_gemm_options(const gemm_options & o);
 
-// Resolves `automatic`: times an [M, K]·[N, K]ᵀ product split over the pool on each available
-// backend at the given precision and returns the faster (bf16: oneDNN, the only bf16 backend).
-gemm_options resolve_gemm_options(gemm_options o, thread_pool & pool, int M, int N, int K);
+// Resolves `automatic`: oneDNN when it runs AVX-512 kernels here (the faster library there at every
+// shape the network uses, bench/run.sh), else OpenBLAS; bf16: oneDNN, the only bf16 backend.
+gemm_options resolve_gemm_options(gemm_options o);
 
 // One product in the calling thread on the chosen (resolved) backend. Bh: B already in bf16 (a weight
 // converted at load), used with bf16 precision; otherwise B is read as f32.

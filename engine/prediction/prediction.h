@@ -29,7 +29,7 @@ struct prediction_request {
     bool observed_prefix = true;
     std::string input_name;         // stored with the results
     // The network's GEMM library and precision (`mdmp predict --gemm/--precision`); the engine's default
-    // unless set. automatic: the faster library measured on this prediction's shapes.
+    // unless set. automatic: oneDNN where it has AVX-512 kernels, else OpenBLAS.
     gemm_options gemm = default_gemm_options();
 };
 

@@ -30,11 +30,16 @@ TEST(GemmBackend, ParsesNamesAndRefusesWhatThisBuildCannotRun) {
 }
 
 TEST(GemmBackend, AutoResolvesToARealBackend) {
-    thread_pool pool(2);
-    const gemm_options r = resolve_gemm_options({gemm_backend::automatic, gemm_precision::fp32}, pool, 400, 256, 128);
+    const gemm_options r = resolve_gemm_options({gemm_backend::automatic, gemm_precision::fp32});
     EXPECT_NE(r.backend, gemm_backend::automatic);
-    if (!onednn_available()) EXPECT_EQ(r.backend, gemm_backend::openblas);
-    else EXPECT_EQ(resolve_gemm_options({gemm_backend::automatic, gemm_precision::bf16}, pool, 400, 256, 128).backend, gemm_backend::onednn);
+    if (!onednn_available()) {
+        EXPECT_EQ(r.backend, gemm_backend::openblas);
+    } else {
+        EXPECT_EQ(r.backend, onednn_kernel_name(false).find("avx512") != std::string::npos ? gemm_backend::onednn : gemm_backend::openblas);
+        EXPECT_EQ(resolve_gemm_options({gemm_backend::automatic, gemm_precision::bf16}).backend, gemm_backend::onednn);
+    }
+    const gemm_options named{gemm_backend::openblas, gemm_precision::fp32};
+    EXPECT_EQ(resolve_gemm_options(named).backend, gemm_backend::openblas);
 }
 
 // Split over the pool, every backend gives the product within fp32 rounding of a double reference.

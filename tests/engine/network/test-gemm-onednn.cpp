@@ -77,7 +77,9 @@ TEST(GemmOnednn, MatchesNaiveOnStridedOperands) {
                     e32 = std::max(e32, std::fabs(ref[size_t(i) * N + j] - Ch[size_t(i) * ldc + j]));
                 }
             EXPECT_LT(eh, 2e-5) << "bf16 " << M << "x" << N << "x" << K << (pre ? " pre-converted" : "");
-            if (K > 3) EXPECT_GT(e32, 1e-4) << "bf16 result equals fp32: inputs were not rounded";
+            if (K > 3) {
+                EXPECT_GT(e32, 1e-4) << "bf16 result equals fp32: inputs were not rounded";
+            }
         }
     }
 }
