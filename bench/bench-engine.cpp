@@ -251,7 +251,7 @@ void BM_builtin_predict(benchmark::State & state) {
     double first = 0, sampled = 0;
     for (auto _ : state) {
         prediction_callbacks cb;
-        cb.want_x0 = true;
+        cb.want_x0 = preview_only; // the whole prediction as `mdmp predict` runs it (no previews)
         cb.profile = &prof;
         const auto t0 = std::chrono::steady_clock::now();
         cb.on_step = [&](const prediction_progress & s) {
