@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # bf16 against fp32 GEMMs (both on oneDNN, same seed and noise): max and mean |Δ| of x̂0 after 50 steps
 # (the final prediction, model features) on the demo clip, and MPJPE on test-split windows of the
-# cmu22 corpus (skipped without /work/shared/data/cmu22).
+# cmu22 corpus (skipped without /work/shared/data/cmu22, or with N_WINDOWS 0). For scale, the same
+# differences between the two fp32 backends (OpenBLAS against oneDNN) on the demo clip.
 #   bash bench/bf16-deviation.sh [BUILD_DIR] [N_WINDOWS]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -11,13 +12,15 @@ dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 py=/usr/bin/python3
 demo=/usr/share/assimp/models/BVH/01_01.bvh
-for p in fp32 bf16; do
+for p in fp32 bf16 openblas; do
+  g="--gemm onednn --precision $p"
+  [ $p = openblas ] && g="--gemm openblas --precision fp32"
   "$mdmp" predict "$demo" --start 0.05 --uniform-skeleton --text "playground - forward jumps, turn around" --reps 10 --seed 10 --quiet \
-    --gemm onednn --precision $p --out "$dir/demo-$p.npz" > /dev/null
+    $g --out "$dir/demo-$p.npz" > /dev/null 2>&1
 done
 corpus=$root/../shared/data/cmu22
 [ -d "$corpus" ] || corpus=/work/shared/data/cmu22
-if [ -f "$corpus/cmu22.npz" ]; then
+if [ -f "$corpus/cmu22.npz" ] && [ "$n" -gt 0 ]; then
   "$py" - "$corpus" "$dir" "$n" <<'PY'
 import json, sys, numpy as np
 corpus, d, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
@@ -34,23 +37,22 @@ print(k)
 PY
   for w in "$dir"/win*.npy; do
     for p in fp32 bf16; do
-      "$mdmp" predict "$w" --uniform-skeleton --reps 10 --seed 10 --quiet --gemm onednn --precision $p --out "${w%.npy}-$p.npz" > /dev/null
+      "$mdmp" predict "$w" --uniform-skeleton --reps 10 --seed 10 --quiet --gemm onednn --precision $p --out "${w%.npy}-$p.npz" > /dev/null 2>&1
     done
   done
 fi
 "$py" - "$dir" <<'PY'
 import glob, sys, numpy as np
 d = sys.argv[1]
-a, b = np.load(d + "/demo-fp32.npz"), np.load(d + "/demo-bf16.npz")
-fa, fb = a["pred_features"], b["pred_features"]
+a = np.load(d + "/demo-fp32.npz")
 P = int(a["prefix_frames"]) if "prefix_frames" in a else 0
-dd = np.abs(fa - fb)[:, P:]
-xa, xb = a["pred_xyz"][:, P:], b["pred_xyz"][:, P:]
-print("demo clip, x̂0 after 50 steps (features, predicted frames): max |Δ| %.4g, mean |Δ| %.4g (feature std over the clip %.3g)"
-      % (dd.max(), dd.mean(), fa[:, P:].std()))
-print("demo clip, positions: max |Δ| %.1f mm, mean %.2f mm; MPJPE fp32 %s / bf16 %s mm" % (
-    1000 * np.abs(xa - xb).max(), 1000 * np.abs(xa - xb).mean(),
-    np.round(a["mpjpe_mm"], 1).tolist() if "mpjpe_mm" in a else "-", np.round(b["mpjpe_mm"], 1).tolist() if "mpjpe_mm" in b else "-"))
+for other, label in (("bf16", "oneDNN bf16 vs oneDNN fp32"), ("openblas", "OpenBLAS fp32 vs oneDNN fp32 (scale)")):
+    b = np.load(d + "/demo-%s.npz" % other)
+    dd = np.abs(a["pred_features"] - b["pred_features"])[:, P:]
+    dx = 1000 * np.abs(a["pred_xyz"] - b["pred_xyz"])[:, P:]
+    print("demo clip, %s: x̂0 after 50 steps (features, predicted frames) max |Δ| %.4g, mean |Δ| %.4g (feature std %.3g); "
+          "positions max |Δ| %.1f mm, mean %.2f mm; mean MPJPE %.1f vs %.1f mm"
+          % (label, dd.max(), dd.mean(), a["pred_features"][:, P:].std(), dx.max(), dx.mean(), b["mpjpe_mm"].mean(), a["mpjpe_mm"].mean()))
 rows = []
 for f in sorted(glob.glob(d + "/win*-fp32.npz")):
     ra, rb = np.load(f), np.load(f.replace("-fp32", "-bf16"))
