@@ -3,9 +3,8 @@
 #include "engine/core/error.h"
 #include "engine/network/gemm.h"
 
-#include <algorithm>
 #include <mutex>
-#include <vector>
+#include <string>
 
 namespace mdmp {
 
