@@ -34,12 +34,14 @@ echo "== machine"
   "${unset_blas[@]}" "$bench" --kernels | grep openblas
 } | tee "$dir/machine.txt"
 
-# Ceilings, forwards and the built-in model's prediction on each backend, in one process; the
-# OpenBLAS-unset rows in a child under env -u.
+# Ceilings, forwards and the built-in model's prediction on each backend, in one process, 3 rounds
+# in random interleaved order (the report takes medians); the OpenBLAS-unset rows in a child under env -u.
+reps=(--benchmark_repetitions=3 --benchmark_enable_random_interleaving=true)
 echo "== GEMM ceilings, forward, built-in model (variables as set)"
-"$bench" --benchmark_filter='BM_gemm_ceiling|BM_forward/(1|20)/|BM_builtin_predict' --benchmark_out="$dir/backends-set.json" --benchmark_out_format=json
+"$bench" --benchmark_filter='BM_gemm_ceiling|BM_forward/(1|20)/|BM_builtin_predict' "${reps[@]}" \
+  --benchmark_out="$dir/backends-set.json" --benchmark_out_format=json
 echo "== the same on OpenBLAS with OPENBLAS_* unset"
-"${unset_blas[@]}" "$bench" --benchmark_filter='BM_gemm_ceiling/2048/0/|BM_forward/20/0/|BM_builtin_predict/1/0/' \
+"${unset_blas[@]}" "$bench" --benchmark_filter='BM_gemm_ceiling/2048/0/|BM_forward/20/0/|BM_builtin_predict/1/0/' "${reps[@]}" \
   --benchmark_out="$dir/backends-unset.json" --benchmark_out_format=json
 
 # Full size, 10 repetitions, 50 steps, one forward per step: engine and PyTorch rounds interleaved so
