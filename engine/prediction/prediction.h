@@ -28,6 +28,9 @@ struct prediction_request {
     // (whose root drift over the prefix then moves the whole future). On by default, as in `mdmp predict`.
     bool observed_prefix = true;
     std::string input_name;         // stored with the results
+    // The network's GEMM library and precision (`mdmp predict --gemm/--precision`); the engine's default
+    // unless set. automatic: oneDNN where it has AVX-512 kernels, else OpenBLAS.
+    gemm_options gemm = default_gemm_options();
 };
 
 // Progress as the sampler runs; x0_xyz is the current x̂0 of every repetition as positions [R, N, 22, 3]
@@ -39,6 +42,7 @@ struct prediction_progress {
 struct prediction_callbacks {
     std::function<bool(const prediction_progress &)> on_step;
     bool want_x0 = false;
+    forward_profile * profile = nullptr; // per-stage forward times are added here (benchmarks)
 };
 
 // Positions [clips, frames, 22, 3] from model features [clips, frames, F]; each clip is recovered on its
