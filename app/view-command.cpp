@@ -20,6 +20,7 @@ const option_table & view_options() {
             {.name = "text", .type = t::string, .value_name = "T", .help = "text prompt of the first prediction"},
             {.name = "reps", .type = t::integer, .default_text = "10", .min = 1, .max = max_reps, .value_name = "R", .help = "repetitions of the first prediction"},
             {.name = "seed", .type = t::integer, .default_text = "10", .min = 0, .value_name = "S", .help = "noise seed of the first prediction"},
+            {.name = "calibration", .type = t::string, .value_name = "FILE.json", .help = "calibrated zones instead of k\u00b7\u03c3 (mdmp eval --calibrate, docs/evaluation.md)"},
             {.name = "headless", .help = "no window: render the view into --out (as without a display)"},
             {.name = "out", .type = t::string, .default_text = "mdmp-view", .value_name = "DIR", .help = "where the headless view goes (view.mp4, frames/, still.png)"},
             {.name = "ui-script", .type = t::string, .value_name = "FILE.json", .help = "run a JSON list of UI actions, one per frame (tests, demos)"},
@@ -46,6 +47,7 @@ int cmd_view(int argc, char ** argv) {
     o.headless = v.flag("headless");
     o.out_dir = v.text("out");
     o.ui_script = v.text("ui-script");
+    o.calibration = v.text("calibration");
     if (v.given("width")) o.width = int(v.integer("width"));
     if (v.given("height")) o.height = int(v.integer("height"));
     o.vsync = !v.flag("no-vsync");

@@ -122,7 +122,8 @@ void layers_panel(viewer_state & s) {
     ImGui::SliderFloat("scale k", &l.zone_scale, 0.25f, 4, "%.2f");
     help_marker("A zone's radius is k\xc2\xb7\xcf\x83: \xcf\x83 is the index's standard deviation of the joint at that frame\n"
                 "(mode divergence: spread of the repetitions; denoising, predicted variance: sqrt of the index).");
-    ImGui::TextDisabled("radius = %.2g\xc2\xb7\xcf\x83 of %s", double(l.zone_scale), zones[z]);
+    if (l.calibration && l.zones == render::zone_stat::mode_divergence) ImGui::TextDisabled("%s (k is not used)", l.calibration->label().c_str());
+    else ImGui::TextDisabled("radius = %.2g\xc2\xb7\xcf\x83 of %s", double(l.zone_scale), zones[z]);
     zone_joints_editor(l);
     ImGui::Checkbox("trails", &l.trails);
     ImGui::SameLine();

@@ -36,6 +36,7 @@ render::scene_options scene_options_of(const viewer_state & s, int width, int he
     o.height = std::max(height, 1);
     o.zones = r && !has_zone_array(*r, l.zones) ? render::zone_stat::none : l.zones;
     o.zone_scale = l.zone_scale;
+    if (o.zones == render::zone_stat::mode_divergence) o.calibration = l.calibration;
     o.zone_joints = l.zone_joints;
     const int reps = r ? r->reps : 0;
     o.rep = l.reps == reps_shown::one && reps > 0 ? std::clamp(l.rep, 0, reps - 1) : -1;

@@ -7,6 +7,7 @@
 #include "render/scene.h"
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -35,6 +36,7 @@ struct layer_state {
     bool faint_reps = true;               // every repetition drawn faint behind the highlighted one
     render::zone_stat zones = render::zone_stat::mode_divergence;
     float zone_scale = 2;                 // k in radius = k·σ
+    std::shared_ptr<const zone_calibration> calibration; // mode-divergence zones calibrated instead (null: k·σ)
     std::vector<int> zone_joints;         // empty: the default set
     bool trails = true;
     int ghosts = 0;

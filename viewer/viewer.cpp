@@ -25,6 +25,7 @@ constexpr int exit_success = 0, exit_failure = 1;
 // The state the viewer opens with: the results file, or a prediction request (returns true: predict now).
 bool initial_state(const viewer_options & o, viewer_state & s) {
     s.predict.model_path = o.model;
+    if (!o.calibration.empty()) s.layers.calibration = std::make_shared<const zone_calibration>(read_zone_calibration(o.calibration));
     s.predict.text = o.text;
     s.predict.reps = o.reps;
     s.predict.seed = uint64_t(o.seed);

@@ -22,6 +22,7 @@ struct viewer_options {
     std::string text;             // the prediction's text prompt
     int reps = 10;
     long long seed = 10;
+    std::string calibration;      // calibrated zones (mdmp eval --calibrate); "": k·σ
 };
 
 int run_viewer(const viewer_options & opt);

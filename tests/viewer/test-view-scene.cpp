@@ -142,3 +142,29 @@ TEST(ViewScene, SnapshotResultsCarryTheBase) {
     EXPECT_TRUE(two.unc_denoising.empty()); // shaped for 3 repetitions
     EXPECT_THROW(results_from_snapshot(base, x0, 2, base.frames), mdmp::error);
 }
+
+// `mdmp view --calibration FILE`: mode-divergence zones take the calibration's scale, other statistics
+// keep k·σ.
+TEST(ViewScene, CalibratedZonesReplaceKSigma) {
+    viewer_state s = state_with(demo());
+    auto cal = std::make_shared<zone_calibration>();
+    cal->calibrated_on = "cmu22:val";
+    cal->horizons_s = {0.5f};
+    cal->groups = default_joint_groups();
+    cal->scale.assign(cal->groups.size(), {3.5});
+    s.layers.calibration = cal;
+    render::scene_options o = scene_options_of(s, 640, 360);
+    ASSERT_EQ(o.calibration, cal);
+    const render::clip c = render::prepare_clip(results_to_show(s), "demo", o);
+    const render::scene got = view_scene(s, c, 640, 360);
+    ASSERT_FALSE(got.spheres.empty());
+    s.layers.calibration = nullptr;
+    s.layers.zone_scale = 3.5f;
+    const render::scene_options k = scene_options_of(s, 640, 360);
+    const render::scene want = view_scene(s, render::prepare_clip(results_to_show(s), "demo", k), 640, 360);
+    ASSERT_EQ(got.spheres.size(), want.spheres.size());
+    for (size_t i = 0; i < got.spheres.size(); ++i) EXPECT_NEAR(got.spheres[i].radius_m, want.spheres[i].radius_m, 1e-6);
+    s.layers.calibration = cal;
+    s.layers.zones = render::zone_stat::denoising;
+    EXPECT_EQ(scene_options_of(s, 640, 360).calibration, nullptr);
+}
