@@ -49,7 +49,7 @@ const option_table & eval_options_table() {
             {.name = "corpus", .type = t::string, .value_name = "DIR", .help = "the CMU corpus folder (cmu22.npz, index.json)", .default_help = "$MDMP_CMU22_DIR"},
             {.name = "out", .type = t::string, .value_name = "DIR", .help = "output folder (required); rerunning into it resumes"},
             {.name = "reps", .type = t::integer, .default_text = "10", .min = 2, .max = max_reps, .value_name = "R", .help = "predicted futures per item"},
-            {.name = "windows", .type = t::choice, .default_text = "first", .choices = "first|random", .help = "which window of a longer clip: its first or one at a seeded random start"},
+            {.name = "windows", .type = t::choice, .default_text = "first", .choices = "first|random|upstream", .help = "which window of a longer clip: its first, one at a seeded random start, or (HumanML3D) upstream's test protocol"},
             {.name = "every", .type = t::integer, .default_text = "1", .min = 1, .value_name = "K", .help = "every K-th item only"},
             {.name = "limit", .type = t::integer, .default_text = "0", .min = 0, .value_name = "N", .help = "the first N items (after --every; 0: all)"},
             {.name = "shard", .type = t::string, .value_name = "I/N", .help = "items I, I + N, ... only (1 <= I <= N); a run without --shard merges"},
@@ -200,7 +200,7 @@ int cmd_eval(int argc, char ** argv) {
     d.spec = v.args.empty() ? v.text("data") : v.args[0];
     if (!v.args.empty()) d.files.assign(v.args.begin() + 1, v.args.end());
     d.corpus_dir = v.given("corpus") ? v.text("corpus") : (std::getenv("MDMP_CMU22_DIR") ? std::getenv("MDMP_CMU22_DIR") : "");
-    d.windows = v.text("windows") == "random" ? window_choice::random : window_choice::first;
+    d.windows = v.text("windows") == "random" ? window_choice::random : v.text("windows") == "upstream" ? window_choice::upstream : window_choice::first;
     d.seed = uint64_t(v.integer("seed"));
     eval_items all = list_eval_items(m, d);
     // --every, --limit: the selection; item i of the selection is index i (its seed is S + i).

@@ -54,11 +54,63 @@ eval_items cmu22_items(const mdmp_model & m, const eval_data_options & o, const 
     return out;
 }
 
+// Upstream's protocol (reference doc §3.1): Text2MotionDatasetV2 drops motions of fewer than 40 or 200 and
+// more frames, the evaluation sorts the rest by length and takes the last items; each item gets a
+// random caption, coin2 in {single, single, double}: a length of (T/4)*4 or (T/4 - 1)*4 frames, at a
+// random start. Draws are made once here, in list order, so shards see the same windows.
+eval_items humanml_upstream_items(const mdmp_model & m, const eval_data_options & o, std::shared_ptr<humanml3d_folder> h, const std::vector<std::string> & names,
+                                  const std::string & dir, const std::string & split) {
+    std::vector<std::pair<int, std::string>> by_length;
+    for (const std::string & name : names) {
+        int T = 0;
+        h->features(name, T);
+        if (T >= 40 && T < 200) by_length.push_back({T, name});
+    }
+    std::stable_sort(by_length.begin(), by_length.end(), [](const auto & a, const auto & b) { return a.first < b.first; });
+    if (int(by_length.size()) > o.upstream_subset) by_length.erase(by_length.begin(), by_length.end() - o.upstream_subset);
+    if (by_length.empty()) fail("%s: no %s motion of 40..199 frames", dir.c_str(), split.c_str());
+    struct window {
+        std::string name;
+        int start = 0, length = 0;
+        uint64_t caption = 0;
+    };
+    auto windows = std::make_shared<std::vector<window>>();
+    draws d(o.seed + 1);
+    eval_items out;
+    for (const auto & [T, name] : by_length) {
+        window w;
+        w.name = name;
+        w.caption = d.rng();
+        const bool twice = d.uniform(3) == 2; // 'double' one time in three
+        w.length = (T / 4 - (twice ? 1 : 0)) * 4;
+        w.start = d.uniform(T - w.length + 1);
+        windows->push_back(w);
+        out.ids.push_back(name);
+    }
+    out.description = format("%s:%s, upstream protocol (%zu of %zu items)", dir.c_str(), split.c_str(), out.ids.size(), names.size());
+    const int N = m.config.n_frames;
+    out.load = [h, windows, N](size_t i) {
+        const window & w = windows->at(i);
+        int T = 0;
+        const std::vector<float> f = h->features(w.name, T);
+        if (w.start + w.length > T) fail("%s: %d frames, the listed window needs %d", w.name.c_str(), T, w.start + w.length);
+        eval_item it;
+        it.id = w.name;
+        const std::vector<caption> caps = h->captions(w.name);
+        if (!caps.empty()) it.text = caps[size_t(w.caption % caps.size())].text;
+        it.frames = std::min(N, w.length);
+        it.features.assign(f.begin() + ptrdiff_t(size_t(w.start) * 263), f.begin() + ptrdiff_t(size_t(w.start + it.frames) * 263));
+        return it;
+    };
+    return out;
+}
+
 eval_items humanml_items(const mdmp_model & m, const eval_data_options & o, const std::string & dir, const std::string & split) {
     auto h = std::make_shared<humanml3d_folder>(dir);
     eval_items out;
     out.ids = h->split(split);
     if (out.ids.empty()) fail("%s: no %s.txt or it lists no names", dir.c_str(), split.c_str());
+    if (o.windows == window_choice::upstream) return humanml_upstream_items(m, o, h, out.ids, dir, split);
     out.description = format("%s:%s (%zu items)", dir.c_str(), split.c_str(), out.ids.size());
     auto choice = std::make_shared<std::vector<uint64_t>>();
     draws d(o.seed + 1);
@@ -110,6 +162,7 @@ eval_items list_eval_items(const mdmp_model & m, const eval_data_options & o) {
         if (!o.files.empty()) fail("%s: give either a data set or files, not both", s.c_str());
         if (m.config.representation != "hml_vec") fail("%s: the model takes %s features; the corpus is evaluated through HumanML3D features", s.c_str(), m.config.representation.c_str());
         const std::string split = s.size() > 6 ? s.substr(6) : "test";
+        if (o.windows == window_choice::upstream) fail("%s: --windows upstream is HumanML3D's protocol; use first or random here", s.c_str());
         return cmu22_items(m, o, split);
     }
     std::string dir = s, split = "test";
@@ -121,6 +174,7 @@ eval_items list_eval_items(const mdmp_model & m, const eval_data_options & o) {
     }
     std::vector<std::string> files{s};
     files.insert(files.end(), o.files.begin(), o.files.end());
+    if (o.windows == window_choice::upstream) fail("%s: --windows upstream is HumanML3D's protocol (a folder); use first or random for files", s.c_str());
     return file_items(m, files);
 }
 

@@ -11,7 +11,10 @@
 
 namespace mdmp {
 
-enum class window_choice { first, random };
+// upstream: HumanML3D's test protocol (Text2MotionDatasetV2 as eval_mpjpe.py uses it): clips of 40..199
+// frames sorted by length, the last `upstream_subset`, a random caption, a length cut to a multiple of 4
+// (one in three 4 frames shorter) at a random start.
+enum class window_choice { first, random, upstream };
 
 struct eval_item {
     std::string id, text;
@@ -25,6 +28,7 @@ struct eval_data_options {
     std::string corpus_dir;                 // the CMU corpus (cmu22.npz, index.json) for cmu22:SPLIT
     window_choice windows = window_choice::first;
     uint64_t seed = 10;                     // random windows (and HumanML3D captions) draw from seed + 1
+    int upstream_subset = 4288;             // upstream windows: the last items by length (eval_mpjpe.py's 67 batches of 64)
 };
 
 struct eval_items {
