@@ -9,13 +9,22 @@ mdmp=$1 src=$2
 bvh=/usr/share/assimp/models/BVH/01_01.bvh
 if [ ! -f "$bvh" ]; then echo "SKIP: $bvh is missing (Debian's assimp-testmodels)"; exit 77; fi
 unset DISPLAY
+# Under AddressSanitizer: Mesa's dlopened driver keeps a few allocations to exit, reported as leaks
+# without symbols; the renderer's own code is leak-checked in process (tests/render, tests/script).
+sanitized=0
+if [ -n "${ASAN_OPTIONS:-}" ]; then sanitized=1; fi
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}:detect_leaks=0"
 t=$(mktemp -d /tmp/mdmp-script-XXXXXX)
 trap 'rm -rf "$t"' EXIT
 export MDMP_CACHE=$t/cache
 fail() { echo "FAIL: $*"; exit 1; }
 
 echo "== the examples"
-for ex in "$src"/docs/examples/*.json; do
+# Their predictions (about 50 repetitions) take minutes under the sanitizers: there they run in the
+# Release pass only.
+examples=("$src"/docs/examples/*.json)
+if [ $sanitized = 1 ]; then echo "(skipped under the sanitizers)"; examples=(); fi
+for ex in "${examples[@]}"; do
   name=$(basename "$ex" .json)
   "$mdmp" render "$ex" --scale 0.2 --out-dir "$t/ex/$name" --quiet || fail "$name did not render"
   n=$(find "$t/ex/$name" -type f | wc -l)
