@@ -2,6 +2,7 @@
 // that must give one clear line, a non-zero exit and no output file.
 #include "engine/formats/npy.h"
 #include "engine/prediction/results.h"
+#include "tests/app/cli-run.h"
 #include "tests/test-util.h"
 
 #include <algorithm>
@@ -13,16 +14,6 @@ using namespace mdmp::test;
 
 namespace {
 
-struct run_result {
-    int code;
-    std::string out, err;
-};
-
-run_result run(const temp_dir & d, const std::string & args) {
-    const std::string cmd = std::string(MDMP_BINARY) + " " + args + " >" + d.file("stdout") + " 2>" + d.file("stderr") + " </dev/null";
-    const int st = std::system(cmd.c_str());
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, read_bytes(d.file("stdout")), read_bytes(d.file("stderr"))};
-}
 
 std::vector<float> input_features(int frames) {
     safetensors_file g(fixture("tiny_hml.golden.safetensors"));

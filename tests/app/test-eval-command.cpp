@@ -3,6 +3,7 @@
 #include "engine/evaluation/calibration.h"
 #include "engine/evaluation/item-record.h"
 #include "engine/formats/npy.h"
+#include "tests/app/cli-run.h"
 #include "tests/test-util.h"
 
 #include <nlohmann/json.hpp>
@@ -15,16 +16,6 @@ using namespace mdmp::test;
 
 namespace {
 
-struct run_result {
-    int code;
-    std::string out, err;
-};
-
-run_result run(const temp_dir & d, const std::string & args) {
-    const std::string cmd = std::string(MDMP_BINARY) + " " + args + " >" + d.file("stdout") + " 2>" + d.file("stderr") + " </dev/null";
-    const int st = std::system(cmd.c_str());
-    return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, read_bytes(d.file("stdout")), read_bytes(d.file("stderr"))};
-}
 
 // Four items from the fixture's input motion at different lengths; "c" is listed but has no file.
 std::string make_folder(const temp_dir & d) {
