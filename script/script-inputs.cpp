@@ -58,6 +58,14 @@ input_request make_input_request(const script & s, const predict_spec & p) {
     return in;
 }
 
+// How a motion input is read: its trim and joint map (resolved against the script's folder).
+motion_load_options motion_options(const script & s, const input_spec & in) {
+    motion_load_options o;
+    o.start_s = in.start_s, o.duration_s = in.duration_s;
+    o.map_path = in.map.empty() ? "" : resolve_path(s, in.map);
+    return o;
+}
+
 prediction_request make_request(const predict_spec & p) {
     prediction_request r;
     r.reps = p.reps;
@@ -116,10 +124,7 @@ void check_inputs(script & s) {
                 break;
             }
             case input_spec::kind::motion: {
-                motion_load_options o;
-                o.start_s = in.start_s, o.duration_s = in.duration_s;
-                o.map_path = in.map.empty() ? "" : resolve_path(s, in.map);
-                load_motion(resolve_path(s, in.path), o);
+                load_motion(resolve_path(s, in.path), motion_options(s, in));
                 f.reps = 1, f.motion = true;
                 break;
             }
@@ -197,10 +202,7 @@ std::vector<prediction_results> resolve_inputs(const script & s, const input_opt
                 continue;
             }
             if (in.what == input_spec::kind::motion) {
-                motion_load_options o;
-                o.start_s = in.start_s, o.duration_s = in.duration_s;
-                o.map_path = in.map.empty() ? "" : resolve_path(s, in.map);
-                const loaded_motion m = load_motion(resolve_path(s, in.path), o);
+                const loaded_motion m = load_motion(resolve_path(s, in.path), motion_options(s, in));
                 prediction_results r;
                 r.reps = 1, r.frames = r.pred_frames = r.gt_frames = m.frames;
                 r.prefix_frames = 0;
