@@ -138,7 +138,8 @@ int cmd_render(int argc, char ** argv) {
     render_callbacks cb;
     cb.on_setup = [&](const render_setup & s) {
         if (quiet) return;
-        std::fprintf(stderr, "render: %s, %dx%d, MSAA %d%s\n", s.context.c_str(), s.width, s.height, s.msaa, s.msaa_why.c_str());
+        std::fprintf(stderr, "render: %s, %dx%d, MSAA %d%s%s\n", s.context.c_str(), s.width, s.height, s.msaa, s.fxaa ? " + FXAA" : "",
+                     s.msaa_why.c_str());
         std::fprintf(stderr, "render: zones: %s\n", s.transparency.c_str());
     };
     cb.on_frame = [&](int done, int total) { bar.show(done, total, format("%d/%d", done, total)); };

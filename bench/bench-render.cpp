@@ -2,7 +2,7 @@
 // rendered headless to PNGs and to an MP4 (docs/rendering.md). Frames/s exclude the 3 warm-up frames
 // (LLVM shader JIT) and include readback, text, encoding and writing, all finished.
 //
-//   mdmp_bench_render [--frames 196] [--reps 10] [--width 1280] [--height 720] [--msaa 4] [--dir /tmp/x]
+//   mdmp_bench_render [--frames 196] [--reps 10] [--width 1280] [--height 720] [--msaa 4] [--fxaa 0|1] [--dir /tmp/x]
 //   mdmp_bench_render --write-results clip.npz     # the same clip as a results file (for the baseline)
 //   mdmp_bench_render --target 1                    # also: draw(scene, target) into a caller's framebuffer
 #include "engine/core/error.h"
@@ -56,6 +56,7 @@ int main(int argc, char ** argv) {
             else if (k == "--width") ro.width = int_arg(k, v);
             else if (k == "--height") ro.height = int_arg(k, v);
             else if (k == "--msaa") ro.msaa = int_arg(k, v);
+            else if (k == "--fxaa") ro.fxaa = v != "0";
             else if (k == "--dir") dir = v;
             else if (k == "--write-results") write_results_to = v;
             else if (k == "--floor") no_floor = v == "0";
@@ -76,8 +77,8 @@ int main(int argc, char ** argv) {
         const clip c = prepare_clip(res, "bench clip", so);
         egl_context ctx = egl_context::create({});
         renderer rr(ctx.caps(), egl_context::loader(), ro);
-        std::printf("renderer: %s\nclip: %d frames, GT + %d predictions, %zu zones, %dx%d, MSAA %d\n", ctx.describe().c_str(), c.frames,
-                    c.r.reps, so.zone_joints.empty() ? size_t(6) : so.zone_joints.size(), ro.width, ro.height, rr.samples());
+        std::printf("renderer: %s\nclip: %d frames, GT + %d predictions, %zu zones, %dx%d, MSAA %d%s\n", ctx.describe().c_str(), c.frames,
+                    c.r.reps, so.zone_joints.empty() ? size_t(6) : so.zone_joints.size(), ro.width, ro.height, rr.samples(), ro.fxaa ? " + FXAA" : "");
         std::vector<uint8_t> rgba;
         for (int f = 0; f < 3; ++f) { // warm-up: shader JIT
             rr.draw(frame_scene(c, so, c.frames / 2));

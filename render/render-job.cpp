@@ -20,7 +20,7 @@ namespace mdmp::render {
 namespace {
 
 constexpr int max_msaa = 16;
-constexpr int auto_msaa = 4, auto_msaa_software_sequence = 2;
+constexpr int auto_msaa = 4, auto_msaa_software_sequence = 1;
 
 bool ends_with(const std::string & s, const char * suffix) {
     const std::string x = suffix;
@@ -44,7 +44,9 @@ option_table make_table() {
         {.name = "height", .type = t::integer, .default_text = "720", .min = min_image_size, .max = max_image_size, .value_name = "H", .help = "image height, pixels"},
         {.name = "fps", .type = t::number, .min = 0, .min_exclusive = true, .value_name = "F", .help = "video frame rate", .default_help = "the results' rate"},
         {.name = "msaa", .type = t::string, .default_text = "auto", .value_name = "auto|N",
-         .help = "samples per pixel (0, 1, 2, 4, 8, 16); auto: 4, but 2 for sequences and videos on a software renderer"},
+         .help = "samples per pixel (0, 1, 2, 4, 8, 16); auto: 4, but 1 + FXAA for sequences and videos on a software renderer"},
+        {.name = "fxaa", .type = t::choice, .choices = "auto|on|off", .help = "post-process antialiasing of edges (FXAA), cheap on a software renderer",
+         .default_help = "auto: with the auto MSAA's choice"},
         {.name = "camera", .type = t::string, .default_text = "three-quarter", .value_name = "front|side|top|three-quarter|follow|orbit", .help = "camera"},
         {.name = "zones", .type = t::string, .default_text = "mode_divergence", .value_name = "mode_divergence|denoising|predicted_variance|none",
          .help = "the uncertainty drawn as presence zones"},
@@ -88,6 +90,7 @@ render_job job_from_options(const option_values & v) {
             fail_usage("--msaa: '%s' is not auto, 0, 1, 2, 4, 8 or 16", msaa.c_str());
         j.msaa = int(*n);
     }
+    if (v.given("fxaa")) j.fxaa = v.text("fxaa") == "on" ? 1 : v.text("fxaa") == "off" ? 0 : -1;
     scene_options & so = j.scene;
     so.width = j.width;
     so.height = j.height;
@@ -185,23 +188,27 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::video, job.video, sum.video_fps, 0}, job.width, job.height));
 
     egl_context ctx = egl_context::create(job.egl);
-    // On a software renderer (llvmpipe) the fill cost grows about linearly with the samples, so sequences and
-    // videos get 2 (most of the smoothing of 4); single images, and hardware GPUs, keep 4.
+    // On a software renderer (llvmpipe) the fill cost of MSAA grows faster than the samples (2 samples cost
+    // about 3x one), so sequences and videos get 1 sample and FXAA (about 10 % of a frame); single images,
+    // and hardware GPUs, keep 4.
     renderer_options ro;
     ro.width = job.width;
     ro.height = job.height;
     ro.msaa = job.msaa;
     render_setup setup;
+    bool cheap = false;
     if (job.msaa < 0) {
-        const bool cheap = ctx.info().software && !writers.empty();
+        cheap = ctx.info().software && !writers.empty();
         ro.msaa = cheap ? auto_msaa_software_sequence : auto_msaa;
         setup.msaa_why = cheap ? " (auto: software renderer, many frames; --msaa 4 for smoother edges)" : " (auto)";
     }
+    ro.fxaa = job.fxaa < 0 ? cheap : job.fxaa == 1;
     renderer rr(ctx.caps(), egl_context::loader(), ro);
     setup.context = ctx.describe();
     setup.width = job.width;
     setup.height = job.height;
     setup.msaa = std::min(std::max(ro.msaa, 1), ctx.info().max_samples);
+    setup.fxaa = ro.fxaa;
     setup.transparency = rr.transparency();
     if (cb.on_setup) cb.on_setup(setup);
 

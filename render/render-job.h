@@ -24,7 +24,8 @@ struct render_job {
     std::string input;            // the results file (.npz)
     scene_options scene;          // layers, zones, camera; its width and height follow the job's
     int width = 1280, height = 720;
-    int msaa = -1;                // samples per pixel; -1: auto (4, or 2 for many frames on a software renderer)
+    int msaa = -1;                // samples per pixel; -1: auto (4, or 1 + FXAA for many frames on a software renderer)
+    int fxaa = -1;                // post-process antialiasing: 1 on, 0 off, -1 auto (with the auto MSAA's choice)
     float fps = 0;                // video frame rate; 0: the results' rate
     std::string png_dir;          // a PNG sequence DIR/frame_00000.png ... ("": none)
     std::string video;            // an MP4 ("": none)
@@ -47,6 +48,7 @@ struct render_setup {             // known once the GL context exists, before th
     std::string context;          // egl_context::describe()
     int width = 0, height = 0;
     int msaa = 0;                 // the samples used (clamped to the context's maximum)
+    bool fxaa = false;            // FXAA after the composite
     std::string msaa_why;         // " (auto)", " (auto: software renderer, ...)" or ""
     std::string transparency;     // renderer::transparency()
 };

@@ -126,6 +126,11 @@ void renderer::make_programs(bool gles) {
     composite_prog_ = make_program(gl_, gles, "background.vert", "oit-composite.frag", {});
     composite_accum_ = uniform(composite_prog_, "u_accum", "oit-composite.frag");
     composite_reveal_ = uniform(composite_prog_, "u_reveal", "oit-composite.frag");
+    if (opt_.fxaa) {
+        fxaa_prog_ = make_program(gl_, gles, "background.vert", "fxaa.frag", {});
+        fxaa_frame_ = uniform(fxaa_prog_, "u_frame", "fxaa.frag");
+        fxaa_texel_ = uniform(fxaa_prog_, "u_texel", "fxaa.frag");
+    }
 }
 
 void renderer::resize(int width, int height) {
@@ -165,12 +170,35 @@ void renderer::make_targets(int width, int height) {
         gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t_.color_resolve.id());
         if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the resolve framebuffer is incomplete");
     }
+    if (opt_.fxaa) make_fxaa_targets();
     check_gl(gl_, "creating the framebuffers");
     std::string why;
     if (oit_ && !make_oit_targets(why)) { // kept from here on: a later resize does not bring OIT back
         oit_ = oit_one_pass_ = false;
         set_transparency(why);
     }
+}
+
+// FXAA reads the composited frame as a (linearly filtered) texture and writes the final frame.
+void renderer::make_fxaa_targets() {
+    t_.color_tex = make_texture(gl_);
+    gl_.BindTexture(GL_TEXTURE_2D, t_.color_tex.id());
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t_.width, t_.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl_.BindTexture(GL_TEXTURE_2D, 0);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, composited_fbo());
+    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t_.color_tex.id(), 0);
+    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the framebuffer FXAA reads is incomplete");
+    t_.fbo_post = make_framebuffer(gl_);
+    t_.color_post = make_renderbuffer(gl_);
+    gl_.BindRenderbuffer(GL_RENDERBUFFER, t_.color_post.id());
+    gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, t_.width, t_.height);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_post.id());
+    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t_.color_post.id());
+    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the framebuffer FXAA writes is incomplete");
 }
 
 bool renderer::make_oit_targets(std::string & why) {

@@ -188,6 +188,7 @@ void renderer::render_frame(const scene & s) {
 
     const std::array<int, 4> oit_rect = draw_translucent(s, vp);
     resolve_and_composite(oit_rect);
+    if (opt_.fxaa) apply_fxaa(s, vp);
     finish_frame(s);
     gl_.BindVertexArray(0);
 }
@@ -457,6 +458,46 @@ void renderer::resolve_and_composite(const std::array<int, 4> & r) {
     gl_.ActiveTexture(GL_TEXTURE0);
     gl_.BindTexture(GL_TEXTURE_2D, 0);
     gl_.Disable(GL_BLEND);
+    gl_.Disable(GL_SCISSOR_TEST);
+    gl_.Enable(GL_DEPTH_TEST);
+}
+
+// FXAA over the screen rectangle of everything with edges (skeletons, segments, spheres, meshes); the rest of
+// the frame (background, the floor's grid, antialiased in its shader) is copied as it is.
+void renderer::apply_fxaa(const scene & s, const mat4 & vp) {
+    std::vector<vec3> & pts = rect_points_;
+    pts.clear();
+    auto box = [&](vec3 c, float r) {
+        for (int k = 0; k < 8; ++k) pts.push_back(c + vec3{k & 1 ? r : -r, k & 2 ? r : -r, k & 4 ? r : -r});
+    };
+    for (const skeleton_draw & k : s.skeletons)
+        for (const vec3 & j : k.joints) box(j, std::max(k.joint_radius_m, k.bone_radius_m));
+    for (const segment_draw & g : s.segments) box(g.a, g.radius_m), box(g.b, g.radius_m);
+    for (const sphere_draw & d : s.spheres) box(d.center, d.radius_m);
+    for (const mesh_draw & d : s.meshes) {
+        const mesh & m = meshes_[d.mesh.id - 1];
+        for (int k = 0; k < 8; ++k)
+            pts.push_back(transform_point(d.model, {k & 1 ? m.hi[0] : m.lo[0], k & 2 ? m.hi[1] : m.lo[1], k & 4 ? m.hi[2] : m.lo[2]}));
+    }
+    const std::array<int, 4> r = pts.empty() ? std::array<int, 4>{0, 0, 0, 0} : screen_rect(pts, vp, t_.width, t_.height);
+    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, composited_fbo());
+    gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t_.fbo_post.id());
+    gl_.BlitFramebuffer(0, 0, t_.width, t_.height, 0, 0, t_.width, t_.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    if (r[2] <= 0) return;
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_post.id());
+    gl_.Viewport(0, 0, t_.width, t_.height);
+    gl_.Enable(GL_SCISSOR_TEST);
+    gl_.Scissor(r[0], r[1], r[2], r[3]);
+    gl_.Disable(GL_DEPTH_TEST);
+    gl_.Disable(GL_BLEND);
+    gl_.UseProgram(fxaa_prog_.id());
+    gl_.ActiveTexture(GL_TEXTURE0);
+    gl_.BindTexture(GL_TEXTURE_2D, t_.color_tex.id());
+    gl_.Uniform1i(fxaa_frame_, 0);
+    gl_.Uniform2f(fxaa_texel_, 1.0f / float(t_.width), 1.0f / float(t_.height));
+    gl_.BindVertexArray(empty_vao_.id());
+    gl_.DrawArrays(GL_TRIANGLES, 0, 3);
+    gl_.BindTexture(GL_TEXTURE_2D, 0);
     gl_.Disable(GL_SCISSOR_TEST);
     gl_.Enable(GL_DEPTH_TEST);
 }

@@ -47,6 +47,9 @@ struct renderer_options {
     int msaa = 4;      // samples; 1 (or 0) disables MSAA; clamped to GL_MAX_SAMPLES
     bool weighted_blended_oit = true; // false: translucent spheres sorted back to front (also the fallback)
     bool oit_one_pass = true;         // false: the two-pass OIT of contexts without glBlendFunci (GL 3.3, GLES 3.0)
+    // Post-process antialiasing (FXAA) of the finished frame, before the overlays, over the screen rectangle of
+    // the geometry: on a software renderer it smooths edges for a small fraction of what MSAA costs.
+    bool fxaa = false;
     std::string font_path = "";       // text overlays ("": render/text.h default_font_path()); loaded with the first text
 };
 
@@ -108,6 +111,11 @@ private:
         gl_framebuffer fbo_ms, fbo_resolve, fbo_layer, fbo_oit, fbo_accum, fbo_reveal;
         gl_renderbuffer color_ms, depth_ms, color_resolve, color_layer, depth_layer, accum_ms, reveal_ms;
         gl_texture accum_tex, reveal_tex;
+        // FXAA: the composited frame as a texture (the colour of fbo_ms, or of fbo_resolve with MSAA), filtered
+        // into fbo_post, which is then the final frame.
+        gl_texture color_tex;
+        gl_framebuffer fbo_post;
+        gl_renderbuffer color_post;
     };
 
     // renderer-resources.cpp: what the passes draw with.
@@ -122,7 +130,10 @@ private:
     void check_scene(const scene & s) const;
     void render_frame(const scene & s); // into the own targets; ends in finish_frame
     void finish_frame(const scene & s);
-    GLuint final_fbo() const { return samples_ > 1 ? t_.fbo_resolve.id() : t_.fbo_ms.id(); }
+    GLuint composited_fbo() const { return samples_ > 1 ? t_.fbo_resolve.id() : t_.fbo_ms.id(); }
+    GLuint final_fbo() const { return opt_.fxaa ? t_.fbo_post.id() : composited_fbo(); }
+    void apply_fxaa(const scene & s, const mat4 & view_proj); // composited frame -> fbo_post
+    void make_fxaa_targets();
     void draw_instances(mesh & m, const std::vector<instance> & inst);
     void draw_layer(const scene & s, const float * view_proj, GLuint fbo); // background + floor
     void draw_contact_shadows(const scene & s, const mat4 & view_proj);
@@ -144,6 +155,8 @@ private:
 
     gl_program mesh_prog_, floor_prog_, background_prog_, shadow_prog_, composite_prog_;
     GLint composite_accum_ = -1, composite_reveal_ = -1;
+    gl_program fxaa_prog_; // only with renderer_options::fxaa
+    GLint fxaa_frame_ = -1, fxaa_texel_ = -1;
     std::vector<float> layer_key_; // camera, floor and background the cached layer was drawn for
     gl_vertex_array empty_vao_;
     mesh sphere_zone_, sphere_fine_, sphere_coarse_, cylinder_fine_, cylinder_coarse_, floor_quad_;

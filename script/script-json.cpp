@@ -372,12 +372,13 @@ script parse_script(const json & j, const std::string & file, const std::string 
     script s;
     s.file = file;
     s.folder = folder;
-    object_reader top(&j, "", errs, {"$schema", "size", "fps", "msaa", "inputs", "layout", "panels", "cameras", "timeline", "overlays", "outputs"});
+    object_reader top(&j, "", errs, {"$schema", "size", "fps", "msaa", "fxaa", "inputs", "layout", "panels", "cameras", "timeline", "overlays", "outputs"});
     read_size(top.get("size"), top.at("size"), errs, s.width, s.height);
     auto scaled = [scale](int px) { return px <= 0 ? px : std::clamp(int(std::lround(px * scale)), render::min_image_size, render::max_image_size); };
     s.width = scaled(s.width), s.height = scaled(s.height);
     s.fps = float(top.number("fps", 20, {.min = 1, .max = 1000}));
     s.msaa = int(top.integer("msaa", -1, {.min = -1, .max = 16}));
+    if (top.has("fxaa")) s.fxaa = top.boolean("fxaa", false) ? 1 : 0;
 
     if (const json * ins = top.get("inputs"); ins && ins->is_object() && !ins->empty()) {
         for (auto it = ins->begin(); it != ins->end(); ++it) s.inputs.push_back(read_input(it.key(), it.value(), "/inputs/" + pointer_token(it.key()), errs));

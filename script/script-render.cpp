@@ -38,13 +38,22 @@ double since(clock_type::time_point t0) { return std::chrono::duration<double>(c
 
 
 
-// Auto: 4 samples on a GPU; on a software renderer, whose cost grows with the samples, 2, and 1 from
-// about 1600x900 on, where a pixel is small enough that the edges hardly show it.
-int resolve_msaa(const script & s, const render::gl_caps & caps, std::string & why) {
-    if (s.msaa >= 0) return std::max(1, std::min(s.msaa, caps.max_samples));
-    const bool large = double(s.width) * s.height >= 1600.0 * 900.0;
-    why = caps.software ? (large ? " (auto: software renderer, large image)" : " (auto: software renderer)") : " (auto)";
-    return std::max(1, std::min(caps.software ? (large ? 1 : 2) : 4, caps.max_samples));
+// Auto: 4 samples on a GPU; on a software renderer, where MSAA costs several times a frame, 1 sample and
+// FXAA (about a tenth of a frame).
+struct antialiasing {
+    int msaa = 1;
+    bool fxaa = false;
+};
+antialiasing resolve_antialiasing(const script & s, const render::gl_caps & caps, std::string & why) {
+    antialiasing a;
+    if (s.msaa >= 0) {
+        a.msaa = std::max(1, std::min(s.msaa, caps.max_samples));
+    } else {
+        why = caps.software ? " (auto: software renderer)" : " (auto)";
+        a.msaa = std::max(1, std::min(caps.software ? 1 : 4, caps.max_samples));
+    }
+    a.fxaa = s.fxaa < 0 ? s.msaa < 0 && caps.software : s.fxaa == 1;
+    return a;
 }
 
 // Everything one frame needs: the panels' clips and cameras, a renderer per panel and bar, the canvas.
@@ -132,11 +141,11 @@ frame_painter make_painter(const script & s, const std::vector<prediction_result
 }
 
 // One renderer per panel (each keeps its own cached floor layer and targets) and per bar, one canvas.
-void open_renderers(frame_painter & fp, const render::gl_api & gl, const render::gl_caps & caps, int msaa) {
+void open_renderers(frame_painter & fp, const render::gl_api & gl, const render::gl_caps & caps, antialiasing aa) {
     const script & s = fp.s;
     const render::gl_loader load = render::egl_context::loader();
     fp.canvas = std::make_unique<render::canvas>(gl, caps.gles, s.width, s.height);
-    for (const render::pixel_rect & r : s.rects) fp.panel_r.push_back(std::make_unique<render::renderer>(caps, load, render::renderer_options{.width = r.width, .height = r.height, .msaa = msaa}));
+    for (const render::pixel_rect & r : s.rects) fp.panel_r.push_back(std::make_unique<render::renderer>(caps, load, render::renderer_options{.width = r.width, .height = r.height, .msaa = aa.msaa, .fxaa = aa.fxaa}));
     if (s.title_bar > 0) {
         fp.title_r = std::make_unique<render::renderer>(caps, load, render::renderer_options{.width = s.width, .height = s.title_bar, .msaa = 1});
         fp.title_scene = title_bar_scene(s);
@@ -145,13 +154,13 @@ void open_renderers(frame_painter & fp, const render::gl_api & gl, const render:
 }
 
 // Strips: every keyframe of one panel's clip in one image (render/build-scene.h lays them out).
-void write_strips(const script & s, const render_options & o, const frame_painter & fp, const render::gl_caps & caps, int msaa) {
+void write_strips(const script & s, const render_options & o, const frame_painter & fp, const render::gl_caps & caps, antialiasing aa) {
     for (const output_spec & out : s.outputs) {
         if (out.what != output_spec::kind::strip) continue;
         const std::string path = output_path(o, out.path);
         if (o.resume && fs::exists(path)) continue;
         const int w = out.width > 0 ? out.width : s.width, h = out.height > 0 ? out.height : s.height / 2;
-        render::renderer r(caps, render::egl_context::loader(), {.width = w, .height = h, .msaa = std::max(msaa, std::min(4, caps.max_samples))});
+        render::renderer r(caps, render::egl_context::loader(), {.width = w, .height = h, .msaa = std::max(aa.msaa, std::min(4, caps.max_samples))});
         const panel_spec & p = s.panels[size_t(out.panel)];
         render::scene_options so = fp.panels[size_t(out.panel)].opt;
         so.width = w, so.height = h, so.text = true;
@@ -215,12 +224,12 @@ render_report render_script(script s, const render_options & o, const render_cal
     render::egl_context ctx = render::egl_context::create(o.egl);
     const render::gl_caps caps = ctx.caps();
     std::string msaa_why;
-    const int msaa = resolve_msaa(s, caps, msaa_why);
+    const antialiasing aa = resolve_antialiasing(s, caps, msaa_why);
     const render::gl_api gl = render::load_gl_api(render::egl_context::loader());
-    open_renderers(fp, gl, caps, msaa);
+    open_renderers(fp, gl, caps, aa);
     if (cb.on_setup)
-        cb.on_setup(mdmp::format("%s, %dx%d, %zu panel%s, MSAA %d%s, %d frames", ctx.describe().c_str(), s.width, s.height, s.panels.size(),
-                                 s.panels.size() == 1 ? "" : "s", msaa, msaa_why.c_str(), rep.frames));
+        cb.on_setup(mdmp::format("%s, %dx%d, %zu panel%s, MSAA %d%s%s, %d frames", ctx.describe().c_str(), s.width, s.height, s.panels.size(),
+                                 s.panels.size() == 1 ? "" : "s", aa.msaa, aa.fxaa ? " + FXAA" : "", msaa_why.c_str(), rep.frames));
 
     std::vector<uint8_t> rgba;
     for (int i = 0; i < rep.frames; ++i) {
@@ -234,7 +243,7 @@ render_report render_script(script s, const render_options & o, const render_cal
         if (cb.on_frame) cb.on_frame(i + 1, rep.frames);
     }
     sinks.finish();
-    write_strips(s, o, fp, caps, msaa);
+    write_strips(s, o, fp, caps, aa);
     for (const output_spec & out : s.outputs) rep.written.push_back(output_path(o, out.path));
     rep.seconds = since(t0);
     return rep;

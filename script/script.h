@@ -111,6 +111,7 @@ struct script {
     int width = 1920, height = 1080;
     float fps = 20;
     int msaa = -1;                      // -1: auto
+    int fxaa = -1;                      // post-process antialiasing: 1 on, 0 off, -1 auto (with the auto MSAA)
     std::vector<input_spec> inputs{};
     std::vector<panel_spec> panels{};
     std::vector<render::pixel_rect> rects{}; // each panel's rectangle on the image

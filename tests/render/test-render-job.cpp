@@ -21,6 +21,7 @@ void expect_same_job(const render_job & a, const render_job & b) {
     EXPECT_EQ(a.width, b.width);
     EXPECT_EQ(a.height, b.height);
     EXPECT_EQ(a.msaa, b.msaa);
+    EXPECT_EQ(a.fxaa, b.fxaa);
     EXPECT_EQ(a.fps, b.fps);
     EXPECT_EQ(a.png_dir, b.png_dir);
     EXPECT_EQ(a.video, b.video);
@@ -65,11 +66,11 @@ std::string usage_message(Fn && fn) {
 TEST(RenderJob, CommandLineAndJsonGiveTheSameJob) {
     // Every kind of option, none at its default.
     const render_job cli = from_cli({"runs/r.npz", "--out", "frames", "--video", "v.mp4", "--width", "320", "--height", "200", "--fps", "12.5",
-                                     "--msaa", "8", "--camera", "side", "--zones", "denoising", "--zone-scale", "1.5", "--zone-joints", "0,15,21",
+                                     "--msaa", "8", "--fxaa", "on", "--camera", "side", "--zones", "denoising", "--zone-scale", "1.5", "--zone-joints", "0,15,21",
                                      "--rep", "2", "--ghosts", "3", "--no-reps", "--no-gt", "--no-trails", "--no-text", "--no-outside",
                                      "--egl-platform", "surfaceless", "--egl-device", "1", "--gl-api", "gles", "--verbose"});
     const render_job js = from_json(json::parse(R"({"input": "runs/r.npz", "out": "frames", "video": "v.mp4", "width": 320, "height": 200,
-        "fps": 12.5, "msaa": "8", "camera": "side", "zones": "denoising", "zone-scale": 1.5, "zone-joints": [0, 15, 21], "rep": 2,
+        "fps": 12.5, "msaa": "8", "fxaa": "on", "camera": "side", "zones": "denoising", "zone-scale": 1.5, "zone-joints": [0, 15, 21], "rep": 2,
         "ghosts": 3, "no-reps": true, "no-gt": true, "no-trails": true, "no-text": true, "no-outside": true,
         "egl-platform": "surfaceless", "egl-device": 1, "gl-api": "gles", "verbose": true})"));
     expect_same_job(cli, js);
@@ -80,6 +81,7 @@ TEST(RenderJob, CommandLineAndJsonGiveTheSameJob) {
     EXPECT_EQ(cli.scene.width, 320);
     EXPECT_EQ(cli.scene.height, 200);
     EXPECT_EQ(cli.msaa, 8);
+    EXPECT_EQ(cli.fxaa, 1);
     EXPECT_FLOAT_EQ(cli.fps, 12.5f);
     EXPECT_EQ(cli.scene.camera, camera_mode::side);
     EXPECT_EQ(cli.scene.zones, zone_stat::denoising);
@@ -100,6 +102,8 @@ TEST(RenderJob, CommandLineAndJsonGiveTheSameJob) {
     EXPECT_EQ(dc.width, plain.width);
     EXPECT_EQ(dc.height, plain.height);
     EXPECT_EQ(dc.msaa, -1) << "auto";
+    EXPECT_EQ(dc.fxaa, -1) << "auto";
+    EXPECT_EQ(from_cli({"r.npz", "--still", "1", "--fxaa", "off"}).fxaa, 0);
     EXPECT_EQ(dc.fps, 0.0f) << "the results' rate";
     EXPECT_EQ(dc.scene.camera, so.camera);
     EXPECT_EQ(dc.scene.zones, so.zones);
@@ -141,6 +145,27 @@ TEST(RenderJob, ChecksThatNeedNoFileComeFirst) {
         EXPECT_NE(msg({"r.npz", "--still", "1", "--msaa", bad}).find("--msaa"), std::string::npos) << bad;
     for (const char * ok : {"0", "1", "2", "16"}) EXPECT_EQ(from_cli({"r.npz", "--still", "1", "--msaa", ok}).msaa, std::stoi(ok));
     EXPECT_NE(msg({"r.npz", "--still", "1", "--camera", "fish-eye"}).find("known cameras"), std::string::npos);
+    EXPECT_NE(msg({"r.npz", "--still", "1", "--fxaa", "yes"}).find("--fxaa"), std::string::npos) << msg({"r.npz", "--still", "1", "--fxaa", "yes"});
+}
+
+TEST_F(Render, SequencesOnASoftwareRendererGetFxaaInsteadOfMultisampling) {
+    const std::string npz = out_dir() + "/auto-aa.npz", dir = out_dir() + "/auto-aa";
+    fs::remove_all(dir);
+    write_results(npz, small_results(6, 2, 2));
+    for (const char * fxaa : {"auto", "off"}) {
+        render_setup setup;
+        run_render_job(from_cli({npz, "--out", dir, "--width", "160", "--height", "90", "--fxaa", fxaa}), {.on_setup = [&](const render_setup & r) { setup = r; }, .on_frame = {}});
+        if (ctx_.info().software) {
+            EXPECT_EQ(setup.msaa, 1) << fxaa;
+            EXPECT_EQ(setup.fxaa, std::string(fxaa) == "auto") << fxaa;
+        } else {
+            EXPECT_EQ(setup.msaa, std::min(4, ctx_.info().max_samples)) << "a GPU keeps 4 samples";
+            EXPECT_FALSE(setup.fxaa);
+        }
+    }
+    render_setup setup;
+    run_render_job(from_cli({npz, "--out", dir, "--width", "160", "--height", "90", "--msaa", "2"}), {.on_setup = [&](const render_setup & r) { setup = r; }, .on_frame = {}});
+    EXPECT_FALSE(setup.fxaa) << "an explicit --msaa turns the automatic FXAA off";
 }
 
 TEST_F(Render, RenderJobStillEqualsTheCliStill) {
@@ -162,6 +187,7 @@ TEST_F(Render, RenderJobStillEqualsTheCliStill) {
     EXPECT_EQ(frames_seen, 0);
     EXPECT_EQ(setup.width, 160);
     EXPECT_EQ(setup.msaa, 4) << "single images keep 4 samples";
+    EXPECT_FALSE(setup.fxaa);
     int rc = 0;
     std::string cli_args;
     for (const auto & a : args) cli_args += a + " ";

@@ -33,11 +33,11 @@ protected:
         }
         gl_ = load_gl_api(egl_context::loader());
     }
-    renderer make(int w, int h, int msaa = 4, bool oit = true) {
-        return renderer(ctx_.caps(), egl_context::loader(), {w, h, msaa, oit});
+    renderer make(int w, int h, int msaa = 4, bool oit = true, bool fxaa = false) {
+        return renderer(ctx_.caps(), egl_context::loader(), {.width = w, .height = h, .msaa = msaa, .weighted_blended_oit = oit, .fxaa = fxaa});
     }
-    image standalone(const scene & s, int w, int h, int msaa = 4, bool oit = true) {
-        renderer r = make(w, h, msaa, oit);
+    image standalone(const scene & s, int w, int h, int msaa = 4, bool oit = true, bool fxaa = false) {
+        renderer r = make(w, h, msaa, oit, fxaa);
         r.draw(s);
         image out;
         r.read_rgba(out);
@@ -206,8 +206,8 @@ TEST_F(RendererTarget, CapsQueriedFromTheContextGiveTheSameRendererAsTheEglCaps)
 }
 
 TEST_F(RendererTarget, ResizeEqualsAFreshRenderer) {
-    for (int msaa : {1, 4}) {
-        renderer r = make(96, 64, msaa);
+    for (auto [msaa, fxaa] : {std::pair{1, false}, std::pair{4, false}, std::pair{1, true}, std::pair{4, true}}) {
+        renderer r = make(96, 64, msaa, true, fxaa);
         r.draw(demo_scene(96, 64, 10)); // fills the layer cache and the OIT targets at the old size
         for (auto [w, h] : {std::pair{160, 90}, std::pair{97, 61}}) {
             r.resize(w, h);
@@ -218,7 +218,8 @@ TEST_F(RendererTarget, ResizeEqualsAFreshRenderer) {
             image got;
             r.read_rgba(got);
             ASSERT_EQ(got.size(), size_t(w) * size_t(h) * 4);
-            EXPECT_EQ(got, standalone(s, w, h, msaa)) << w << "x" << h << ", MSAA " << msaa << ": resized and fresh renderers differ";
+            EXPECT_EQ(got, standalone(s, w, h, msaa, true, fxaa)) << w << "x" << h << ", MSAA " << msaa << (fxaa ? " + FXAA" : "")
+                                                                  << ": resized and fresh renderers differ";
         }
     }
     EXPECT_NE(message_of([&] { make(96, 64).resize(1, 64); }).find("renderer::resize: image size 1x64 is out of range"), std::string::npos);
@@ -227,37 +228,40 @@ TEST_F(RendererTarget, ResizeEqualsAFreshRenderer) {
 TEST_F(RendererTarget, ViewportOfALargerTargetEqualsTheStandaloneRender) {
     constexpr int big_w = 200, big_h = 120, x = 17, y = 11, w = 96, h = 64;
     const scene s = demo_scene(w, h);
-    const image ref = standalone(s, w, h);
     caller_target big(gl_, big_w, big_h);
-    renderer r = make(64, 48); // another size: draw(scene, target) resizes
-    for (bool top_row_first : {true, false}) {
-        gl_.BindFramebuffer(GL_FRAMEBUFFER, big.fbo.id());
-        gl_.ClearColor(1, 0, 1, 1);
-        gl_.Clear(GL_COLOR_BUFFER_BIT);
-        r.draw(s, {big.fbo.id(), x, y, w, h, top_row_first});
-        const image got = read_region(gl_, big.fbo.id(), x, y, w, h); // bottom-up rows
-        // top_row_first: the image's top row at y, so glReadPixels gives image order; else the GL convention.
-        EXPECT_EQ(got, top_row_first ? ref : mirrored(ref, w, h)) << "top_row_first " << top_row_first;
-        const image all = read_region(gl_, big.fbo.id(), 0, 0, big_w, big_h);
-        int outside_changed = 0;
-        for (int py = 0; py < big_h; ++py)
-            for (int px = 0; px < big_w; ++px) {
-                if (px >= x && px < x + w && py >= y && py < y + h) continue;
-                const uint8_t * p = pixel(all, big_w, px, py);
-                outside_changed += !(p[0] == 255 && p[1] == 0 && p[2] == 255);
-            }
-        EXPECT_EQ(outside_changed, 0) << "pixels outside the viewport were written";
+    for (bool fxaa : {false, true}) {
+        const image ref = standalone(s, w, h, 4, true, fxaa);
+        renderer r = make(64, 48, 4, true, fxaa); // another size: draw(scene, target) resizes
+        for (bool top_row_first : {true, false}) {
+            gl_.BindFramebuffer(GL_FRAMEBUFFER, big.fbo.id());
+            gl_.ClearColor(1, 0, 1, 1);
+            gl_.Clear(GL_COLOR_BUFFER_BIT);
+            r.draw(s, {big.fbo.id(), x, y, w, h, top_row_first});
+            const image got = read_region(gl_, big.fbo.id(), x, y, w, h); // bottom-up rows
+            // top_row_first: the image's top row at y, so glReadPixels gives image order; else the GL convention.
+            EXPECT_EQ(got, top_row_first ? ref : mirrored(ref, w, h)) << "top_row_first " << top_row_first << ", FXAA " << fxaa;
+            const image all = read_region(gl_, big.fbo.id(), 0, 0, big_w, big_h);
+            int outside_changed = 0;
+            for (int py = 0; py < big_h; ++py)
+                for (int px = 0; px < big_w; ++px) {
+                    if (px >= x && px < x + w && py >= y && py < y + h) continue;
+                    const uint8_t * p = pixel(all, big_w, px, py);
+                    outside_changed += !(p[0] == 255 && p[1] == 0 && p[2] == 255);
+                }
+            EXPECT_EQ(outside_changed, 0) << "pixels outside the viewport were written";
+        }
+        EXPECT_EQ(r.width(), w);
+        EXPECT_NE(message_of([&] { r.draw(s, {big.fbo.id(), 0, 0, 0, 10}); }).find("draw_target: viewport size 0x10 is out of range"), std::string::npos);
     }
-    EXPECT_EQ(r.width(), w);
-    EXPECT_NE(message_of([&] { r.draw(s, {big.fbo.id(), 0, 0, 0, 10}); }).find("draw_target: viewport size 0x10 is out of range"), std::string::npos);
 }
 
 TEST_F(RendererTarget, DrawLeavesTheCallersGlStateUnchanged) {
     constexpr int w = 96, h = 64;
     const scene s = demo_scene(w, h);
-    const image ref = standalone(s, w, h);
+    // With FXAA, the pass that binds the most (a texture, a program, the scissor).
+    const image ref = standalone(s, w, h, 4, true, true);
     caller_target target(gl_, 128, 96);
-    renderer r = make(w, h);
+    renderer r = make(w, h, 4, true, true);
     // The caller's state: unlike the defaults where it can be, and unlike what the renderer sets.
     gl_buffer vbo = make_buffer(gl_), ebo = make_buffer(gl_);
     gl_vertex_array vao = make_vertex_array(gl_);

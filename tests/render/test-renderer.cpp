@@ -1,5 +1,6 @@
 // The renderer's passes (render/renderer.h) on headless EGL: golden images (with a tolerance), zones
-// growing with sigma, the prefix tag, weighted blended OIT against its formula and independent of order.
+// growing with sigma, the prefix tag, weighted blended OIT against its formula and independent of order,
+// FXAA against 4x MSAA and before the overlays.
 // MDMP_UPDATE_GOLDEN=1 rewrites tests/render/golden/*.png from the current renderer.
 #include "render/math.h"
 #include "render/text.h"
@@ -194,4 +195,78 @@ TEST_F(Render, OitCompositeMatchesTheWeightedBlendedFormula) {
         }
     const std::array<int, 3> sorted = centre({size, size, 4, false, true});
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(sorted[size_t(k)], over[k], 1.5) << "sorted blending, channel " << k;
+}
+
+namespace {
+
+// The frame as RGBA8, top row first, straight from the renderer.
+std::vector<uint8_t> rgba_frame(const egl_context & ctx, const scene & s, int w, int h, int msaa, bool fxaa) {
+    renderer r(ctx.caps(), egl_context::loader(), {.width = w, .height = h, .msaa = msaa, .fxaa = fxaa});
+    r.draw(s);
+    std::vector<uint8_t> out;
+    r.read_rgba(out);
+    return out;
+}
+
+int channel_diff(const std::vector<uint8_t> & a, const std::vector<uint8_t> & b, size_t px) {
+    int d = 0;
+    for (size_t c = 0; c < 3; ++c) d += std::abs(int(a[px * 4 + c]) - int(b[px * 4 + c]));
+    return d;
+}
+
+} // namespace
+
+TEST_F(Render, FxaaSmoothsEdgesTowardsMultisampling) {
+    constexpr int w = 320, h = 180;
+    scene_options so = small_options();
+    so.width = w, so.height = h, so.text = false;
+    const scene s = frame_scene(prepare_clip(small_results(), "demo", so), so, 20);
+    const auto one = rgba_frame(ctx_, s, w, h, 1, false), fxaa = rgba_frame(ctx_, s, w, h, 1, true), ms4 = rgba_frame(ctx_, s, w, h, 4, false);
+    // Edge pixels: where one sample and four differ clearly. FXAA must bring them much closer to 4x MSAA.
+    double err_one = 0, err_fxaa = 0;
+    int edges = 0, flat = 0, flat_changed = 0;
+    for (size_t p = 0; p < size_t(w) * h; ++p) {
+        if (channel_diff(one, ms4, p) > 3 * 40) {
+            ++edges;
+            err_one += channel_diff(one, ms4, p);
+            err_fxaa += channel_diff(fxaa, ms4, p);
+        }
+        // Flat pixels (the 3x3 neighbourhood of one value) have no edge to smooth: FXAA keeps them exactly.
+        const int x = int(p % w), y = int(p / w);
+        if (x == 0 || y == 0 || x == w - 1 || y == h - 1) continue;
+        bool same = true;
+        for (int dy = -1; dy <= 1 && same; ++dy)
+            for (int dx = -1; dx <= 1 && same; ++dx) same = std::equal(&one[p * 4], &one[p * 4 + 3], &one[(size_t(y + dy) * w + size_t(x + dx)) * 4]);
+        if (!same) continue;
+        ++flat;
+        flat_changed += channel_diff(one, fxaa, p) != 0;
+    }
+    ASSERT_GT(edges, 200) << "the scene has too few aliased edges to judge";
+    EXPECT_LT(err_fxaa, 0.8 * err_one) << edges << " edge pixels: mean error against 4x MSAA " << err_one / edges / 3 << " without, "
+                                      << err_fxaa / edges / 3 << " with FXAA";
+    ASSERT_GT(flat, w * h / 4);
+    EXPECT_EQ(flat_changed, 0) << "of " << flat << " flat pixels";
+}
+
+TEST_F(Render, FxaaRunsBeforeTheOverlays) {
+    constexpr int w = 320, h = 180;
+    scene_options so = small_options();
+    so.width = w, so.height = h;
+    const clip c = prepare_clip(small_results(), "demo", so);
+    const scene with_text = frame_scene(c, so, 20);
+    scene no_text = with_text;
+    no_text.texts.clear();
+    const auto text_plain = rgba_frame(ctx_, with_text, w, h, 1, false), text_fxaa = rgba_frame(ctx_, with_text, w, h, 1, true);
+    const auto bare_plain = rgba_frame(ctx_, no_text, w, h, 1, false), bare_fxaa = rgba_frame(ctx_, no_text, w, h, 1, true);
+    // Where the overlays changed the picture, the glyphs are the same with and without FXAA: they are drawn
+    // after it, one texel per pixel, so FXAA never blurs text.
+    int text_px = 0, text_changed = 0;
+    for (size_t p = 0; p < size_t(w) * h; ++p) {
+        if (channel_diff(text_plain, bare_plain, p) == 0) continue;
+        if (channel_diff(bare_plain, bare_fxaa, p) != 0) continue; // geometry FXAA smoothed under a translucent box
+        ++text_px;
+        text_changed += channel_diff(text_plain, text_fxaa, p) != 0;
+    }
+    ASSERT_GT(text_px, 500);
+    EXPECT_EQ(text_changed, 0) << "of " << text_px << " overlay pixels";
 }
