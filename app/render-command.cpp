@@ -148,7 +148,8 @@ int cmd_render(int argc, char ** argv) {
     if (!r.image.empty()) std::printf("%s: %s\n", r.image.c_str(), r.image_what.c_str());
     if (r.frames == 0) return 0;
     if (!job.png_dir.empty()) std::printf("%s: %d PNG frames\n", job.png_dir.c_str(), r.frames);
-    if (!job.video.empty()) std::printf("%s: %d frames at %g fps (%s)\n", job.video.c_str(), r.frames, double(r.video_fps), r.codec.c_str());
+    if (!job.video.empty())
+        std::printf("%s: %d frames at %g fps (%s, %s)\n", job.video.c_str(), r.frames, double(r.video_fps), r.codec.c_str(), r.video_backend.c_str());
     std::printf("rendered %d frames in %.2f s (%.1f frames/s)\n", r.frames, r.seconds, r.frames / r.seconds);
     return 0;
 }

@@ -34,6 +34,7 @@ add_library(mdmp_render STATIC
   text-layer.cpp
   frame-writer.cpp
   png-encoder.cpp
+  video-encoder.cpp
   plot.cpp
   build-scene.cpp
   render-job.cpp
@@ -54,6 +55,18 @@ if(MDMP_LIBDEFLATE_INCLUDE AND MDMP_LIBDEFLATE_LIBRARY)
   target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBDEFLATE)
 else()
   message(STATUS "libdeflate not found: PNG frames use OpenCV's zlib encoder (slower, larger)")
+endif()
+# MP4s are encoded with FFmpeg's libraries directly when they are there (libavcodec-dev, libavformat-dev,
+# libswscale-dev, which libopencv-dev pulls in): x264's preset is then ours; else through OpenCV's writer.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MDMP_LIBAV IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+endif()
+if(MDMP_LIBAV_FOUND)
+  target_link_libraries(mdmp_render PRIVATE PkgConfig::MDMP_LIBAV)
+  target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBAV)
+else()
+  message(STATUS "FFmpeg's libavcodec/libavformat/libswscale not found: MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
 endif()
 target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 

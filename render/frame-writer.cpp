@@ -3,12 +3,10 @@
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "render/png-encoder.h"
+#include "render/video-encoder.h"
 
 #include <opencv2/core.hpp>
-#include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -45,22 +43,14 @@ frame_writer::frame_writer(const frame_output & out, int width, int height)
         if (!f) fail("%s: cannot open for writing: %s", out_.path.c_str(), std::strerror(errno));
         std::fclose(f);
         std::remove(tmp_path_.c_str());
-        const cv::Size size(width_ + (width_ & 1), height_ + (height_ & 1)); // H.264 4:2:0 needs even sizes
-        const auto level = cv::utils::logging::getLogLevel();
-        cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-        video_ = std::make_unique<cv::VideoWriter>();
-        for (const char * cc : {"avc1", "mp4v"}) {
-            if (video_->open(tmp_path_, cv::CAP_FFMPEG, cv::VideoWriter::fourcc(cc[0], cc[1], cc[2], cc[3]), double(out_.fps), size, true)) {
-                codec_ = cc;
-                break;
-            }
-        }
-        cv::utils::logging::setLogLevel(level);
-        if (codec_.empty()) {
+        try {
+            video_ = std::make_unique<video_encoder>(tmp_path_, out_.path, width_, height_, out_.fps, out_.video_preset);
+        } catch (...) {
             std::remove(tmp_path_.c_str());
-            fail("%s: no video encoder could be opened (tried H.264 'avc1' and MPEG-4 'mp4v' through OpenCV's FFmpeg "
-                 "backend; is libopencv-videoio built with FFmpeg?)", out_.path.c_str());
+            throw;
         }
+        codec_ = video_->codec();
+        video_backend_ = video_->backend();
     }
     for (int i = 0; i < n_workers; ++i) workers_.emplace_back([this, i] { run(i); });
 }
@@ -117,18 +107,12 @@ void frame_writer::run(int worker) {
 
 void frame_writer::write(job & j, worker_state & w) {
     if (j.rgba.size() != size_t(width_) * size_t(height_) * 4) fail("frame_writer: frame has the wrong size");
-    const cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()); // top row first: no flip
-    cv::cvtColor(rgba, w.bgr, cv::COLOR_RGBA2BGR);
     const int index = j.index;
     if (out_.what == frame_output::kind::video) {
-        if ((width_ & 1) || (height_ & 1)) {
-            cv::Mat padded;
-            cv::copyMakeBorder(w.bgr, padded, 0, height_ & 1, 0, width_ & 1, cv::BORDER_REPLICATE);
-            video_->write(padded);
-        } else {
-            video_->write(w.bgr);
-        }
+        video_->encode(j.rgba); // RGBA straight to YUV: no BGR step
     } else {
+        const cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()); // top row first: no flip
+        cv::cvtColor(rgba, w.bgr, cv::COLOR_RGBA2BGR);
         w.png.encode(w.bgr, w.file);
         std::string path = out_.path;
         if (out_.what == frame_output::kind::png_sequence) {
@@ -151,7 +135,13 @@ void frame_writer::finish() {
         if (w.joinable()) w.join();
     if (error_) std::rethrow_exception(error_);
     if (video_) {
-        video_->release();
+        try {
+            video_->finish();
+        } catch (...) {
+            video_.reset();
+            std::remove(tmp_path_.c_str());
+            throw;
+        }
         video_.reset();
         if (written_ == 0) {
             std::remove(tmp_path_.c_str());

@@ -1,5 +1,6 @@
-// The back end of the frame pipeline: read-back RGBA frames go through a bounded queue to one worker
-// thread that converts them to BGR and writes a PNG sequence, a single PNG, or an MP4 (OpenCV FFmpeg, H.264 'avc1', falling back to 'mp4v'). Every output is written under a
+// The back end of the frame pipeline: read-back RGBA frames go through a bounded queue to worker threads
+// that write a PNG sequence, a single PNG, or an MP4 (render/video-encoder.h: H.264 'avc1', falling back
+// to 'mp4v'). Every output is written under a
 // temporary name and renamed when complete; an abandoned writer removes its temporary file.
 //
 //   frame_writer w({frame_output::kind::video, "out.mp4", 20}, 1280, 720);
@@ -19,8 +20,6 @@
 #include <thread>
 #include <vector>
 
-namespace cv { class VideoWriter; }
-
 namespace mdmp::render {
 
 struct frame_output {
@@ -31,9 +30,11 @@ struct frame_output {
     int first_index = 0;        // number of the first PNG of a sequence
     int workers = 1;            // encoding threads for PNG sequences (videos: always 1)
     std::string pattern = "frame_%05d.png"; // PNG sequence file names: one printf integer conversion
+    std::string video_preset = "ultrafast"; // x264's speed/size trade-off (render/video-encoder.h)
 };
 
 class png_encoder;
+class video_encoder;
 
 class frame_writer {
 public:
@@ -50,6 +51,7 @@ public:
     void finish();
     int frames_written() const { return written_.load(); }
     const std::string & codec() const { return codec_; } // "avc1" or "mp4v" for videos
+    const std::string & video_backend() const { return video_backend_; } // video_encoder::backend()
 
 private:
     struct job {
@@ -62,9 +64,9 @@ private:
 
     frame_output out_;
     int width_, height_;
-    std::string tmp_path_, codec_;
+    std::string tmp_path_, codec_, video_backend_;
     std::vector<std::unique_ptr<worker_state>> state_; // one per worker: glyph cache, PNG encoder, BGR scratch
-    std::unique_ptr<cv::VideoWriter> video_;
+    std::unique_ptr<video_encoder> video_;
     std::mutex mu_;
     std::condition_variable cv_;
     std::deque<job> queue_;

@@ -42,6 +42,8 @@ option_table make_table() {
         {.name = "strip", .type = t::integer, .min = 1, .max = 1000, .value_name = "N", .help = "N keyframes in one PNG (--out FILE.png, default RESULTS_strip.png)"},
         {.name = "width", .type = t::integer, .default_text = "1280", .min = min_image_size, .max = max_image_size, .value_name = "W", .help = "image width, pixels"},
         {.name = "height", .type = t::integer, .default_text = "720", .min = min_image_size, .max = max_image_size, .value_name = "H", .help = "image height, pixels"},
+        {.name = "video-preset", .type = t::choice, .default_text = "ultrafast", .choices = "ultrafast|superfast|veryfast|faster|fast|medium|slow",
+         .help = "x264's speed against file size: ultrafast encodes fastest, medium makes files about half as large"},
         {.name = "fps", .type = t::number, .min = 0, .min_exclusive = true, .value_name = "F", .help = "video frame rate", .default_help = "the results' rate"},
         {.name = "msaa", .type = t::string, .default_text = "auto", .value_name = "auto|N",
          .help = "samples per pixel (0, 1, 2, 4, 8, 16); auto: 4, but 1 + FXAA for sequences and videos on a software renderer"},
@@ -122,6 +124,7 @@ render_job job_from_options(const option_values & v) {
 
     const std::string out = v.text("out");
     j.video = v.text("video");
+    j.video_preset = v.text("video-preset");
     if (v.given("still")) j.still = int(v.integer("still"));
     if (v.given("strip")) j.strip = int(v.integer("strip"));
     if (out.empty() && j.video.empty() && j.still < 0 && j.strip <= 0)
@@ -185,7 +188,8 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     if (!job.png_dir.empty())
         writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::png_sequence, job.png_dir, 0, 0, png_workers}, job.width, job.height));
     if (!job.video.empty())
-        writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::video, job.video, sum.video_fps, 0}, job.width, job.height));
+        writers.push_back(std::make_unique<frame_writer>(frame_output{.what = frame_output::kind::video, .path = job.video, .fps = sum.video_fps, .video_preset = job.video_preset},
+                                                         job.width, job.height));
 
     egl_context ctx = egl_context::create(job.egl);
     // On a software renderer (llvmpipe) the fill cost of MSAA grows faster than the samples (2 samples cost
@@ -227,7 +231,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jb.scene, f); }, sinks, cb.on_frame);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
-    if (!job.video.empty()) sum.codec = writers.back()->codec();
+    if (!job.video.empty()) sum.codec = writers.back()->codec(), sum.video_backend = writers.back()->video_backend();
     return sum;
 }
 

@@ -29,6 +29,7 @@ struct render_job {
     float fps = 0;                // video frame rate; 0: the results' rate
     std::string png_dir;          // a PNG sequence DIR/frame_00000.png ... ("": none)
     std::string video;            // an MP4 ("": none)
+    std::string video_preset = "ultrafast"; // x264's (render/video-encoder.h)
     int still = -1;               // this frame as one PNG (-1: none)
     int strip = 0;                // this many keyframes in one PNG (0: none)
     std::string image;            // the PNG of the still or the strip
@@ -60,6 +61,7 @@ struct render_summary {
     double seconds = 0;           // their render time
     float video_fps = 0;
     std::string codec;            // the video's ("avc1" or "mp4v")
+    std::string video_backend;    // video_encoder::backend()
 };
 
 struct render_callbacks {

@@ -1,7 +1,9 @@
 // Frame writers (render/frame-writer.h): an MP4 round trip (every frame, odd sizes padded to even, the
-// file appears only when complete), and unwritable paths named in the error.
+// decoded pictures close to the rendered ones, the same bytes for the same frames, the file appears only
+// when complete), and unwritable paths named in the error.
 #include "tests/render/render-test-util.h"
 
+#include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
 
 using namespace mdmp;
@@ -15,20 +17,24 @@ TEST_F(Render, Mp4RoundTrip) {
         so.width = w, so.height = h;
         const clip c = prepare_clip(r, "demo", so);
         renderer rr(ctx_.caps(), egl_context::loader(), {w, h, 4});
-        const std::string path = out_dir() + "/round-trip-" + std::to_string(w) + ".mp4";
+        const std::string path = out_dir() + "/round-trip-" + std::to_string(w) + ".mp4", again = out_dir() + "/round-trip-again-" + std::to_string(w) + ".mp4";
         fs::remove(path);
-        {
-            frame_writer fw({frame_output::kind::video, path, 20, 0}, w, h);
-            for (int f = 0; f < c.frames; ++f) {
-                const scene s = frame_scene(c, so, f);
-                rr.draw(s);
-                std::vector<uint8_t> rgba;
-                rr.read_rgba(rgba);
-                fw.submit(std::move(rgba));
-            }
-            EXPECT_FALSE(fs::exists(path)) << "the video must appear only when complete";
-            fw.finish();
+        std::vector<std::vector<uint8_t>> frames;
+        for (int f = 0; f < c.frames; ++f) {
+            rr.draw(frame_scene(c, so, f));
+            frames.emplace_back();
+            rr.read_rgba(frames.back());
         }
+        for (const std::string & p : {path, again}) {
+            frame_writer fw({frame_output::kind::video, p, 20, 0}, w, h);
+            for (const auto & f : frames) fw.submit(std::vector<uint8_t>(f));
+            EXPECT_FALSE(fs::exists(p)) << "the video must appear only when complete";
+            fw.finish();
+            EXPECT_EQ(fw.codec(), "avc1") << fw.video_backend();
+        }
+        std::ifstream fa(path, std::ios::binary), fb(again, std::ios::binary);
+        const std::string ba((std::istreambuf_iterator<char>(fa)), {}), bb((std::istreambuf_iterator<char>(fb)), {});
+        EXPECT_EQ(ba, bb) << "the same frames gave different MP4 bytes";
         cv::VideoCapture cap(path, cv::CAP_FFMPEG);
         ASSERT_TRUE(cap.isOpened()) << path;
         int n = 0;
@@ -36,9 +42,18 @@ TEST_F(Render, Mp4RoundTrip) {
         while (cap.read(m)) {
             EXPECT_EQ(m.cols, w + (w & 1));
             EXPECT_EQ(m.rows, h + (h & 1));
+            // The decoded picture against the rendered one (4:2:0 and x264 at its default quality).
+            ASSERT_LT(size_t(n), frames.size());
+            cv::Mat src_bgr;
+            cv::cvtColor(cv::Mat(h, w, CV_8UC4, frames[size_t(n)].data()), src_bgr, cv::COLOR_RGBA2BGR);
+            const double psnr = cv::PSNR(src_bgr, m(cv::Rect(0, 0, w, h)));
+            EXPECT_GT(psnr, 28.0) << "frame " << n << " of " << path; // a swapped channel or a shift by a pixel gives < 24
+            const cv::Scalar ms = cv::mean(src_bgr), md = cv::mean(m(cv::Rect(0, 0, w, h)));
+            for (int k = 0; k < 3; ++k) EXPECT_NEAR(ms[k], md[k], 3.0) << "channel " << k << ", frame " << n;
             ++n;
         }
         EXPECT_EQ(n, 12);
+        fs::remove(again);
         // No temporary left behind (other tests run in parallel in the same folder: check only ours).
         for (const auto & e : fs::directory_iterator(out_dir())) EXPECT_NE(e.path().filename().string().rfind(".round-trip-", 0), 0u) << e.path();
     }
