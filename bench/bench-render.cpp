@@ -95,6 +95,7 @@ int main(int argc, char ** argv) {
                 s.floor.visible = !no_floor;
                 s.floor.contact_shadows = !no_shadows;
                 rr.draw(s);
+                if (w) rgba = w->take_buffer();
                 rr.read_rgba(rgba);
                 if (w) w->submit(std::move(rgba));
             }

@@ -82,6 +82,14 @@ void frame_writer::submit(std::vector<uint8_t> && rgba, int index) {
     cv_.notify_all();
 }
 
+std::vector<uint8_t> frame_writer::take_buffer() {
+    std::lock_guard<std::mutex> lk(mu_);
+    if (spare_.empty()) return {};
+    std::vector<uint8_t> b = std::move(spare_.back());
+    spare_.pop_back();
+    return b;
+}
+
 void frame_writer::run(int worker) {
     for (;;) {
         job j;
@@ -95,6 +103,8 @@ void frame_writer::run(int worker) {
         cv_.notify_all();
         try {
             write(j, *state_[size_t(worker)]);
+            std::lock_guard<std::mutex> lk(mu_);
+            if (spare_.size() < 2 * workers_.size() + 2) spare_.push_back(std::move(j.rgba));
         } catch (...) {
             std::lock_guard<std::mutex> lk(mu_);
             error_ = std::current_exception();

@@ -49,6 +49,9 @@ public:
     // The same for frame `index` of a sequence (frames may be skipped: a resumed render); videos take frames in order.
     void submit(std::vector<uint8_t> && rgba, int index);
     void finish();
+    // A frame buffer the workers are done with (or an empty one): read_rgba() into it and submit it, so the
+    // frames of a long render reuse a few buffers instead of allocating and zeroing one each.
+    std::vector<uint8_t> take_buffer();
     int frames_written() const { return written_.load(); }
     const std::string & codec() const { return codec_; } // "avc1" or "mp4v" for videos
     const std::string & video_backend() const { return video_backend_; } // video_encoder::backend()
@@ -70,6 +73,7 @@ private:
     std::mutex mu_;
     std::condition_variable cv_;
     std::deque<job> queue_;
+    std::vector<std::vector<uint8_t>> spare_; // written frames' buffers, for take_buffer()
     bool closing_ = false, finished_ = false;
     std::exception_ptr error_;
     std::atomic<int> written_{0};

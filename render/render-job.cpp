@@ -143,11 +143,16 @@ render_job job_from_options(const option_values & v) {
 }
 
 void draw_to_writers(renderer & r, const scene & s, std::span<frame_writer * const> writers) {
-    std::vector<uint8_t> rgba;
+    std::vector<uint8_t> rgba = writers.empty() ? std::vector<uint8_t>{} : writers.back()->take_buffer();
     r.draw(s);
     r.read_rgba(rgba);
     for (size_t k = 0; k < writers.size(); ++k) {
-        std::vector<uint8_t> copy = k + 1 < writers.size() ? rgba : std::move(rgba);
+        if (k + 1 == writers.size()) {
+            writers[k]->submit(std::move(rgba));
+            break;
+        }
+        std::vector<uint8_t> copy = writers[k]->take_buffer();
+        copy.assign(rgba.begin(), rgba.end());
         writers[k]->submit(std::move(copy));
     }
 }

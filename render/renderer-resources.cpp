@@ -109,10 +109,13 @@ void renderer::make_programs(bool gles) {
         if (l < 0) fail("shaders/%s: uniform %s is missing (declared in the interface, unused by the GLSL?)", prog, name);
         return l;
     };
-    mesh_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"});
-    mesh_u_ = {uniform(mesh_prog_, "u_view_proj", "mesh.vert"), uniform(mesh_prog_, "u_eye", "mesh.frag"),
-               uniform(mesh_prog_, "u_light_dir", "mesh.frag"), uniform(mesh_prog_, "u_translucent", "mesh.frag"),
-               uniform(mesh_prog_, "u_oit", "mesh.frag")};
+    const std::initializer_list<const char *> mesh_attribs = {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"};
+    mesh_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", mesh_attribs);
+    mesh_u_ = {uniform(mesh_prog_, "u_view_proj", "mesh.vert"), uniform(mesh_prog_, "u_eye", "mesh.frag"), uniform(mesh_prog_, "u_light_dir", "mesh.frag")};
+    mesh_translucent_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", mesh_attribs, "#define MDMP_TRANSLUCENT\n");
+    const gl_program & mt = mesh_translucent_prog_;
+    mesh_translucent_u_ = {uniform(mt, "u_view_proj", "mesh.vert"), uniform(mt, "u_eye", "mesh.frag"), uniform(mt, "u_light_dir", "mesh.frag"),
+                           uniform(mt, "u_oit", "mesh.frag")};
     floor_prog_ = make_program(gl_, gles, "floor.vert", "floor.frag", {"a_position"});
     floor_u_ = {uniform(floor_prog_, "u_view_proj", "floor.vert"), uniform(floor_prog_, "u_floor", "floor.vert"),
                 uniform(floor_prog_, "u_cell", "floor.frag"),      uniform(floor_prog_, "u_color_a", "floor.frag"),

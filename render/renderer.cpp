@@ -178,12 +178,7 @@ void renderer::render_frame(const scene & s) {
     gl_.DepthFunc(GL_LESS);
 
     draw_contact_shadows(s, vp);
-    const vec3 light = normalize(vec3{0.35f, 0.9f, 0.45f});
-    gl_.UseProgram(mesh_prog_.id());
-    gl_.UniformMatrix4fv(mesh_u_.view_proj, 1, GL_FALSE, vp.data());
-    gl_.Uniform3fv(mesh_u_.eye, 1, s.camera.eye.data());
-    gl_.Uniform3fv(mesh_u_.light_dir, 1, light.data());
-    gl_.Uniform1f(mesh_u_.translucent, 0.0f);
+    use_mesh_program(mesh_prog_, mesh_u_, vp, s);
     draw_opaque(s);
 
     const std::array<int, 4> oit_rect = draw_translucent(s, vp);
@@ -191,6 +186,14 @@ void renderer::render_frame(const scene & s) {
     if (opt_.fxaa) apply_fxaa(s, vp);
     finish_frame(s);
     gl_.BindVertexArray(0);
+}
+
+void renderer::use_mesh_program(const gl_program & p, const mesh_uniforms & u, const mat4 & vp, const scene & s) {
+    const vec3 light = normalize(vec3{0.35f, 0.9f, 0.45f});
+    gl_.UseProgram(p.id());
+    gl_.UniformMatrix4fv(u.view_proj, 1, GL_FALSE, vp.data());
+    gl_.Uniform3fv(u.eye, 1, s.camera.eye.data());
+    gl_.Uniform3fv(u.light_dir, 1, light.data());
 }
 
 // Contact shadows under the detailed skeletons' contact joints: a blended quad around them.
@@ -377,7 +380,8 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
     gl_.Enable(GL_CULL_FACE);
     gl_.CullFace(GL_BACK);
     gl_.Enable(GL_BLEND);
-    gl_.Uniform1f(mesh_u_.translucent, 1.0f);
+    use_mesh_program(mesh_translucent_prog_, mesh_translucent_u_, vp, s);
+    gl_.Uniform1f(mesh_translucent_u_.oit, 0.0f);
     std::array<int, 4> rect{0, 0, 0, 0};
     if (!oit_) {
         gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -391,7 +395,7 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
         const float zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
         gl_.ClearBufferfv(GL_COLOR, 0, zero);
         gl_.ClearBufferfv(GL_COLOR, 1, one);
-        gl_.Uniform1f(mesh_u_.oit, 1.0f);
+        gl_.Uniform1f(mesh_translucent_u_.oit, 1.0f);
         if (oit_one_pass_) {
             gl_.BlendFunci(0, GL_ONE, GL_ONE);
             gl_.BlendFunci(1, GL_ZERO, GL_ONE_MINUS_SRC_COLOR);
@@ -406,7 +410,7 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
             draw_all();
             gl_.DrawBuffers(2, both);
         }
-        gl_.Uniform1f(mesh_u_.oit, 0.0f);
+        gl_.Uniform1f(mesh_translucent_u_.oit, 0.0f);
         gl_.Disable(GL_SCISSOR_TEST);
     }
     gl_.DepthMask(GL_TRUE);

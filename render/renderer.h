@@ -153,7 +153,7 @@ private:
     std::string transparency_;
     targets t_;
 
-    gl_program mesh_prog_, floor_prog_, background_prog_, shadow_prog_, composite_prog_;
+    gl_program mesh_prog_, mesh_translucent_prog_, floor_prog_, background_prog_, shadow_prog_, composite_prog_;
     GLint composite_accum_ = -1, composite_reveal_ = -1;
     gl_program fxaa_prog_; // only with renderer_options::fxaa
     GLint fxaa_frame_ = -1, fxaa_texel_ = -1;
@@ -161,9 +161,10 @@ private:
     gl_vertex_array empty_vao_;
     mesh sphere_zone_, sphere_fine_, sphere_coarse_, cylinder_fine_, cylinder_coarse_, floor_quad_;
     std::vector<mesh> meshes_; // uploaded; mesh_handle::id - 1
-    struct {
-        GLint view_proj, eye, light_dir, translucent, oit;
-    } mesh_u_{};
+    struct mesh_uniforms {
+        GLint view_proj = -1, eye = -1, light_dir = -1, oit = -1; // oit: translucent program only
+    } mesh_u_{}, mesh_translucent_u_{};
+    void use_mesh_program(const gl_program & p, const mesh_uniforms & u, const mat4 & view_proj, const scene & s);
     struct {
         GLint view_proj, floor, cell, color_a, color_b, background;
     } floor_u_{};

@@ -12,6 +12,8 @@ const char * shader_source(const char * name);
 
 // Compiles shaders/VS and shaders/FS for GL 3.3 core or GLES 3.0 and links them, binding the attributes
 // to locations 0, 1, ... in order. Throws mdmp::error naming the shader file and the GL log on one line.
-gl_program make_program(const gl_api & gl, bool gles, const char * vs_name, const char * fs_name, std::initializer_list<const char *> attribs);
+// `defines` ("#define X\n" lines) go after the #version line of both stages: variants of one source.
+gl_program make_program(const gl_api & gl, bool gles, const char * vs_name, const char * fs_name, std::initializer_list<const char *> attribs,
+                        const char * defines = "");
 
 } // namespace mdmp::render

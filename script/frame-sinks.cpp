@@ -126,8 +126,8 @@ bool frame_sinks::needed(int index) const {
 }
 
 bool frame_sinks::reuse(int index, std::vector<uint8_t> & rgba) const {
-    rgba.clear();
     if (!o_.resume) return false;
+    rgba.clear();
     for (const output_spec * p : pngs_)
         if (png_done(*p, index) && !(rgba = read_png_rgba(png_path(*p, index), s_.width, s_.height)).empty()) return true;
     if (cache_w_ && png_done(cache_, index)) rgba = read_png_rgba(png_path(cache_, index), s_.width, s_.height);
@@ -142,9 +142,24 @@ void frame_sinks::deliver(int index, std::vector<uint8_t> && rgba) {
     if (cache_w_ && !png_done(cache_, index)) to.push_back(cache_w_.get());
     for (auto & w : video_w_) to.push_back(w.get());
     for (size_t k = 0; k < to.size(); ++k) {
-        std::vector<uint8_t> copy = k + 1 < to.size() ? rgba : std::move(rgba); // the last writer takes the frame
+        if (k + 1 == to.size()) { // the last writer takes the frame
+            to[k]->submit(std::move(rgba), index);
+            break;
+        }
+        std::vector<uint8_t> copy = to[k]->take_buffer();
+        copy.assign(rgba.begin(), rgba.end());
         to[k]->submit(std::move(copy), index);
     }
+}
+
+std::vector<uint8_t> frame_sinks::take_buffer() {
+    for (auto & w : video_w_)
+        if (std::vector<uint8_t> b = w->take_buffer(); !b.empty()) return b;
+    if (cache_w_)
+        if (std::vector<uint8_t> b = cache_w_->take_buffer(); !b.empty()) return b;
+    for (auto & w : png_w_)
+        if (std::vector<uint8_t> b = w->take_buffer(); !b.empty()) return b;
+    return {};
 }
 
 void frame_sinks::finish() {

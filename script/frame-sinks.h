@@ -31,6 +31,8 @@ public:
     bool needed(int index) const;                         // some output still lacks this frame
     bool reuse(int index, std::vector<uint8_t> & rgba) const; // the frame from a complete PNG of a previous run
     void deliver(int index, std::vector<uint8_t> && rgba);
+    // A buffer a writer is done with (empty when none is): frames are painted into it, not into new memory.
+    std::vector<uint8_t> take_buffer();
     void finish();                                        // videos renamed into place, the cache removed, sheets written
 
 private:

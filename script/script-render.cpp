@@ -234,6 +234,7 @@ render_report render_script(script s, const render_options & o, const render_cal
     std::vector<uint8_t> rgba;
     for (int i = 0; i < rep.frames; ++i) {
         if (sinks.needed(i)) {
+            rgba = sinks.take_buffer();
             if (!sinks.reuse(i, rgba)) {
                 fp.paint(cues[size_t(i)], i, rgba);
                 ++rep.drawn;
