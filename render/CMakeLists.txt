@@ -2,6 +2,8 @@
 # entry point is loaded through eglGetProcAddress, so libGL is not linked.
 set(OpenGL_GL_PREFERENCE GLVND)
 find_package(OpenGL COMPONENTS EGL)
+# The product links OpenCV's core and imgproc only: imgcodecs and videoio pull in about 220 shared
+# libraries (DICOM, GDAL, GStreamer ...) whose loading alone cost 0.3 s per `mdmp` run. The tests use them.
 find_package(OpenCV COMPONENTS core imgproc imgcodecs videoio)
 find_package(Freetype)
 if(NOT OpenGL_EGL_FOUND OR NOT OpenCV_FOUND OR NOT FREETYPE_FOUND)
@@ -34,6 +36,7 @@ add_library(mdmp_render STATIC
   text-layer.cpp
   frame-writer.cpp
   png-encoder.cpp
+  png-reader.cpp
   video-encoder.cpp
   plot.cpp
   build-scene.cpp
@@ -43,10 +46,12 @@ add_library(mdmp_render STATIC
 )
 target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(mdmp_render
-  PUBLIC mdmp_engine ${OpenCV_LIBS}
+  PUBLIC mdmp_engine opencv_core opencv_imgproc
   PRIVATE OpenGL::EGL Freetype::Freetype Threads::Threads)
 # PNG frames are deflated with libdeflate when it is there (libdeflate-dev, which libtiff-dev and so
-# libopencv-dev pull in); else with OpenCV's zlib encoder (render/png-encoder.h).
+# libopencv-dev pull in); else with libpng's writer (render/png-encoder.h). libpng reads PNGs back.
+find_package(PNG REQUIRED)
+target_link_libraries(mdmp_render PRIVATE PNG::PNG)
 find_path(MDMP_LIBDEFLATE_INCLUDE libdeflate.h)
 find_library(MDMP_LIBDEFLATE_LIBRARY deflate)
 if(MDMP_LIBDEFLATE_INCLUDE AND MDMP_LIBDEFLATE_LIBRARY)
@@ -54,7 +59,7 @@ if(MDMP_LIBDEFLATE_INCLUDE AND MDMP_LIBDEFLATE_LIBRARY)
   target_link_libraries(mdmp_render PRIVATE ${MDMP_LIBDEFLATE_LIBRARY})
   target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBDEFLATE)
 else()
-  message(STATUS "libdeflate not found: PNG frames use OpenCV's zlib encoder (slower, larger)")
+  message(STATUS "libdeflate not found: PNG frames use libpng's zlib encoder (slower, larger)")
 endif()
 # MP4s are encoded with FFmpeg's libraries directly when they are there (libavcodec-dev, libavformat-dev,
 # libswscale-dev, which libopencv-dev pulls in): x264's preset is then ours; else through OpenCV's writer.
@@ -66,6 +71,7 @@ if(MDMP_LIBAV_FOUND)
   target_link_libraries(mdmp_render PRIVATE PkgConfig::MDMP_LIBAV)
   target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBAV)
 else()
+  target_link_libraries(mdmp_render PRIVATE opencv_videoio)
   message(STATUS "FFmpeg's libavcodec/libavformat/libswscale not found: MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
 endif()
 target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")

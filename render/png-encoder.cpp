@@ -3,12 +3,13 @@
 #include "engine/core/error.h"
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <cstring>
 
 #ifdef MDMP_HAVE_LIBDEFLATE
 #include <libdeflate.h>
+#else
+#include <png.h>
 #endif
 
 namespace mdmp::render {
@@ -93,12 +94,20 @@ void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
 
 struct png_encoder::compressor {};
 png_encoder::png_encoder() = default;
-const char * png_encoder::method() { return "OpenCV imencode (zlib level 1, RLE, SUB filter)"; }
+const char * png_encoder::method() { return "libpng (zlib, its default filters)"; }
 
 void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
-    std::vector<uint8_t> png;
-    if (!cv::imencode(".png", bgr, png)) fail("PNG encoding failed");
-    out.assign(png.begin(), png.end());
+    png_image img;
+    std::memset(&img, 0, sizeof img);
+    img.version = PNG_IMAGE_VERSION;
+    img.width = png_uint_32(bgr.cols), img.height = png_uint_32(bgr.rows);
+    img.format = PNG_FORMAT_BGR;
+    png_alloc_size_t size = 0;
+    const png_int_32 stride = png_int_32(bgr.step[0] / 3);
+    if (!png_image_write_to_memory(&img, nullptr, &size, 0, bgr.data, stride, nullptr)) fail("PNG encoding failed: %s", img.message);
+    out.resize(size);
+    if (!png_image_write_to_memory(&img, out.data(), &size, 0, bgr.data, stride, nullptr)) fail("PNG encoding failed: %s", img.message);
+    out.resize(size);
 }
 
 #endif

@@ -1,6 +1,6 @@
 // PNG encoding for the frame writer: 8-bit RGB, every row SUB-filtered, deflated by libdeflate at level 2
 // (about a third faster than OpenCV's default zlib level 1 + RLE on our frames, and about 18% smaller;
-// docs/rendering.md). Built without libdeflate it falls back to cv::imencode with OpenCV's defaults.
+// docs/rendering.md). Built without libdeflate it falls back to libpng's simplified writer.
 // Holds its scratch buffers and compressor, so one encoder per thread.
 //
 //   png_encoder enc;
@@ -25,7 +25,7 @@ public:
 
     // Replaces `out` with the PNG file of an 8-bit BGR image; throws mdmp::error when encoding fails.
     void encode(const cv::Mat & bgr, std::string & out);
-    static const char * method(); // "libdeflate level 2, SUB filter" or "OpenCV imencode (zlib)"
+    static const char * method(); // "libdeflate level 2, SUB filter" or "libpng (zlib, ...)"
 
 private:
     struct compressor;

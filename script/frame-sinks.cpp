@@ -3,9 +3,9 @@
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "render/png-encoder.h"
+#include "render/png-reader.h"
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -22,14 +22,6 @@ namespace {
 std::string frame_cache_dir(const std::string & video) {
     const fs::path p(video);
     return ((p.has_parent_path() ? p.parent_path() : fs::path(".")) / mdmp::format(".%s.frames", p.filename().string().c_str())).string();
-}
-
-std::vector<uint8_t> read_png_rgba(const std::string & path, int w, int h) {
-    const cv::Mat bgr = cv::imread(path, cv::IMREAD_COLOR);
-    if (bgr.empty() || bgr.cols != w || bgr.rows != h) return {};
-    cv::Mat rgba;
-    cv::cvtColor(bgr, rgba, cv::COLOR_BGR2RGBA);
-    return std::vector<uint8_t>(rgba.data, rgba.data + size_t(w) * size_t(h) * 4);
 }
 
 std::vector<int> evenly(int count, int frames) {
@@ -129,8 +121,8 @@ bool frame_sinks::reuse(int index, std::vector<uint8_t> & rgba) const {
     if (!o_.resume) return false;
     rgba.clear();
     for (const output_spec * p : pngs_)
-        if (png_done(*p, index) && !(rgba = read_png_rgba(png_path(*p, index), s_.width, s_.height)).empty()) return true;
-    if (cache_w_ && png_done(cache_, index)) rgba = read_png_rgba(png_path(cache_, index), s_.width, s_.height);
+        if (png_done(*p, index) && !(rgba = render::read_png_rgba(png_path(*p, index), s_.width, s_.height)).empty()) return true;
+    if (cache_w_ && png_done(cache_, index)) rgba = render::read_png_rgba(png_path(cache_, index), s_.width, s_.height);
     return !rgba.empty();
 }
 

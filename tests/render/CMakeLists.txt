@@ -12,7 +12,7 @@ add_executable(mdmp_render_tests
   test-text.cpp
   ../app/test-render-command.cpp
   ../support/demo-clip.cpp)
-target_link_libraries(mdmp_render_tests PRIVATE mdmp_render GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(mdmp_render_tests PRIVATE opencv_imgcodecs opencv_videoio mdmp_render GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_render_tests PRIVATE
   MDMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
   MDMP_RENDER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out"

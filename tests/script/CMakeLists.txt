@@ -7,7 +7,7 @@ add_executable(mdmp_script_tests
   test-camera-track.cpp
   test-script-render.cpp
   ../support/demo-clip.cpp)
-target_link_libraries(mdmp_script_tests PRIVATE mdmp_script GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(mdmp_script_tests PRIVATE opencv_imgcodecs opencv_videoio mdmp_script GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_script_tests PRIVATE
   MDMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
   MDMP_RENDER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out"

@@ -3,7 +3,7 @@
 
 file(GLOB MDMP_VIEWER_TEST_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/test-*.cpp)
 add_executable(mdmp_viewer_tests ${MDMP_VIEWER_TEST_FILES} ${PROJECT_SOURCE_DIR}/tests/support/demo-clip.cpp)
-target_link_libraries(mdmp_viewer_tests PRIVATE mdmp_viewer_core GTest::gtest GTest::gtest_main)
+target_link_libraries(mdmp_viewer_tests PRIVATE opencv_imgcodecs opencv_videoio mdmp_viewer_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(mdmp_viewer_tests PRIVATE
   MDMP_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures")
 gtest_discover_tests(mdmp_viewer_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "LP_NUM_THREADS=1")
