@@ -24,20 +24,29 @@ echo "== clip: 196 frames, GT + 10 predictions, mode-divergence zones"
 "$build/render/mdmp_bench_render" --write-results "$dir/clip.npz"
 
 echo "== mdmp_bench_render (in process, after 3 warm-up frames), 1280x720"
-for msaa in 4 2 1; do
-  echo "-- MSAA $msaa"
-  "$build/render/mdmp_bench_render" --msaa $msaa --dir "$dir/inproc" | tail -n 3
+for aa in "1 1" "4 0" "1 0"; do
+  set -- $aa
+  echo "-- MSAA $1, FXAA $2"
+  "$build/render/mdmp_bench_render" --msaa "$1" --fxaa "$2" --dir "$dir/inproc" | tail -n 3
 done
+
+echo "== startup: mdmp render --still at 160x90 (process start, load, EGL, shader JIT, one PNG), best of 3"
+for i in 1 2 3; do
+  /usr/bin/time -f "%e" -a -o "$dir/still.txt" "$build/app/mdmp" render "$dir/clip.npz" --still 0 --width 160 --height 90 --out "$dir/still.png" --quiet
+done
+echo "startup $(sort -n "$dir/still.txt" | head -1) s"
 
 echo "== mdmp render CLI, end to end (process start, load, EGL, shader JIT, all frames written)"
 fps_of() { "$py" -c "import sys; print('%.1f' % (196 / float(sys.argv[1])))" "$1"; }
-for msaa in 4 2 1; do
+# "default": --msaa auto (1 sample + FXAA on a software renderer), the quality a user gets.
+for aa in default 4 1; do
   for what in png mp4; do
-    if [ $what = png ]; then out=(--out "$dir/png-$msaa"); else out=(--video "$dir/clip-$msaa.mp4"); fi
-    /usr/bin/time -f "%e %U %S" -o "$dir/t" "$build/app/mdmp" render "$dir/clip.npz" "${out[@]}" --msaa $msaa --quiet
+    if [ $what = png ]; then out=(--out "$dir/png-$aa"); else out=(--video "$dir/clip-$aa.mp4"); fi
+    opt=(); [ $aa != default ] && opt=(--msaa $aa)
+    /usr/bin/time -f "%e %U %S" -o "$dir/t" "$build/app/mdmp" render "$dir/clip.npz" "${out[@]}" "${opt[@]}" --quiet
     read -r wall user sys < "$dir/t"
-    echo "mdmp render --msaa $msaa to $what: 196 frames in $wall s = $(fps_of "$wall") frames/s (CPU $user s user + $sys s sys)"
-    echo "$msaa $what $wall" >> "$dir/cli.txt"
+    echo "mdmp render ${opt[*]:---msaa auto} to $what: 196 frames in $wall s = $(fps_of "$wall") frames/s (CPU $user s user + $sys s sys)"
+    echo "$aa $what $wall" >> "$dir/cli.txt"
   done
 done
 
@@ -53,6 +62,7 @@ print("== ratio (end-to-end CLI frames/s at 1280x720 over matplotlib frames/s)")
 for line in open(f"{d}/cli.txt"):
     msaa, what, wall = line.split()
     fps = 196 / float(wall)
+    msaa = "auto (1 + FXAA)" if msaa == "default" else msaa
     print(f"mdmp render 1280x720 MSAA {msaa} -> {what}: {fps:.1f} frames/s = {fps / mpl['720']:.1f}x matplotlib at 1280x720 "
           f"({mpl['720']:.2f} frames/s), {fps / mpl['300']:.1f}x matplotlib at 300x300 ({mpl['300']:.2f} frames/s)")
 PY

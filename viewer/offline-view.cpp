@@ -56,7 +56,7 @@ offline_result render_offline(const viewer_state & in, const std::string & out_d
     }
 
     render::egl_context ctx = render::egl_context::create(opt.egl);
-    render::renderer r(ctx.caps(), render::egl_context::loader(), {.width = opt.width, .height = opt.height, .msaa = opt.msaa});
+    render::renderer r(ctx.caps(), render::egl_context::loader(), {.width = opt.width, .height = opt.height, .msaa = opt.msaa, .fxaa = opt.fxaa});
     if (opt.still) {
         res.still = (dir / "still.png").string();
         frame_writer w(frame_output{frame_output::kind::png_file, res.still, 0, 0}, opt.width, opt.height);

@@ -16,7 +16,8 @@ namespace mdmp::viewer {
 
 struct offline_options {
     int width = 1280, height = 720;
-    int msaa = 2;                  // llvmpipe: 2 keeps a 200-frame clip fast
+    int msaa = 1;                  // with FXAA: on llvmpipe 4 samples (and 2, drawn as 4) cost several frames' worth
+    bool fxaa = true;
     bool video = true, frames = true, still = true;
     render::egl_options egl;
     std::function<void(int done, int total)> on_frame;

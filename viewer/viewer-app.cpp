@@ -54,8 +54,10 @@ viewer_app::viewer_app(const viewer_options & opt, viewer_state state, viewer_se
     const render::gl_caps caps = render::query_gl_caps(gl_);
     const render::renderer_options ro{.width = std::max(fb_w_, 16), .height = std::max(fb_h_, 16), .msaa = msaa_};
     r_ = std::make_unique<render::renderer>(caps, window::loader(), ro);
-    // llvmpipe's fill cost grows with the samples: 4x MSAA alone takes most of a 33 ms frame at 1280x720.
-    if (caps.software) r_predicting_ = std::make_unique<render::renderer>(caps, window::loader(), render::renderer_options{ro.width, ro.height, 1});
+    // llvmpipe's fill cost grows with the samples: 4x MSAA alone takes most of a 33 ms frame at 1280x720;
+    // while a prediction runs the view draws 1 sample and FXAA (about a tenth of that).
+    if (caps.software)
+        r_predicting_ = std::make_unique<render::renderer>(caps, window::loader(), render::renderer_options{.width = ro.width, .height = ro.height, .msaa = 1, .fxaa = true});
     if (script) script_.emplace(std::move(*script));
     make_script_host();
     if (!s_.results_path.empty()) win_.set_title("MDMP Studio - " + s_.results_path);
