@@ -140,6 +140,7 @@ int cmd_render(int argc, char ** argv) {
         if (quiet) return;
         std::fprintf(stderr, "render: %s, %dx%d, MSAA %d%s\n", s.context.c_str(), s.width, s.height, s.msaa, s.msaa_why.c_str());
         std::fprintf(stderr, "render: zones: %s\n", s.transparency.c_str());
+        if (!s.body.empty()) std::fprintf(stderr, "render: body: %s\n", s.body.c_str());
     };
     cb.on_frame = [&](int done, int total) { bar.show(done, total, format("%d/%d", done, total)); };
     const render_summary r = run_render_job(job, cb);

@@ -5,6 +5,7 @@ add_library(mdmp_engine STATIC
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
   prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
+  body/body-pose.cpp body/body-rig.cpp body/bone-map.cpp body/procedural-body.cpp body/rig-loader.cpp body/mesh-export.cpp
   evaluation/calibration.cpp evaluation/coverage.cpp evaluation/dataset.cpp evaluation/eval-items.cpp evaluation/horizon-metrics.cpp evaluation/item-metrics.cpp evaluation/item-record.cpp evaluation/npss.cpp evaluation/report.cpp evaluation/sparsification.cpp
 )
 target_include_directories(mdmp_engine PUBLIC ${PROJECT_SOURCE_DIR})
@@ -20,7 +21,29 @@ if(MDMP_HAVE_ONEDNN)
   target_link_libraries(mdmp_engine PRIVATE ${DNNL_LIBRARY} gomp)
   set_source_files_properties(network/gemm-onednn.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ONEDNN=1)
 endif()
-set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+
+# Rigged meshes are read with assimp (libassimp-dev) when it is there; without it only the procedural body.
+find_package(assimp QUIET)
+if(assimp_FOUND)
+  target_link_libraries(mdmp_engine PRIVATE assimp::assimp)
+  set_source_files_properties(body/rig-loader.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ASSIMP=1)
+else()
+  message(STATUS "assimp not found (libassimp-dev): bodies are procedural only")
+endif()
+
+# Bone maps of rigged bodies (assets/bodies/*.json), compiled in like the joint maps below.
+file(GLOB MDMP_BONE_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/bodies/*.json)
+set(BONE_MAPS_CPP "// Generated from assets/bodies/*.json at configure time.\nnamespace mdmp::body {\nextern const char * const builtin_bone_maps_json[] = {\n")
+foreach(f ${MDMP_BONE_MAP_FILES})
+  file(READ ${f} content)
+  string(APPEND BONE_MAPS_CPP "R\"mdmpmap(${content})mdmpmap\",\n")
+endforeach()
+list(LENGTH MDMP_BONE_MAP_FILES n_bone_maps)
+string(APPEND BONE_MAPS_CPP "};\nextern const int builtin_bone_maps_count = ${n_bone_maps};\n}\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp.in "${BONE_MAPS_CPP}")
+configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp COPYONLY)
+target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp)
 
 # Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.
 file(GLOB MDMP_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/maps/*.json)

@@ -36,6 +36,8 @@ add_library(mdmp_render STATIC
   png-encoder.cpp
   plot.cpp
   build-scene.cpp
+  body-pass.cpp
+  body-scene.cpp
   render-job.cpp
   canvas.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded-shaders.cpp

@@ -307,6 +307,24 @@ void add_trail(scene & s, const std::vector<vec3> & path, float y, const rgba & 
     }
 }
 
+// One track: its skeleton and/or its posed body (opt.body). Without the skeleton, a detailed track keeps an
+// invisible one for its contact shadows.
+void add_track(scene & s, const scene_options & opt, const pose_22 & p, const chain_palette & pal, rgba body_color, bool body,
+               float joint_r = 0.035f, float bone_r = 0.022f, bool detailed = true) {
+    const body_options & b = opt.body;
+    const bool with_body = body && b.draws_bodies();
+    if (!with_body || b.draws_skeletons()) {
+        s.skeletons.push_back(skeleton_22(p, pal, joint_r, bone_r, detailed));
+    } else if (detailed) {
+        skeleton_draw k = skeleton_22(p, pal, 0.0f, 0.0f, true);
+        std::fill(k.parents.begin(), k.parents.end(), -1);
+        s.skeletons.push_back(std::move(k));
+    }
+    if (with_body) s.bodies.push_back(posed_body(*b.rig, b.mesh, p, body_color));
+}
+
+rgba with_alpha(rgba c, float a) { return c[3] = a, c; }
+
 void base_scene(scene & s, const clip & c, const scene_options & opt, const camera_desc & cam) {
     s.camera = cam;
     s.floor.height_m = c.floor_y;
@@ -356,16 +374,18 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
                                           pale(obs_g ? observed_palette : pred_palette, 0.45f + 0.4f * float(g) / float(opt.ghosts + 1)),
                                           0.028f, 0.016f, false));
     }
+    const float body_a = opt.body.opacity();
     if (observed) {
-        s.skeletons.push_back(skeleton_22(has_gt ? pose(c.r.gt_xyz, size_t(frame)) : h, observed_palette));
+        add_track(s, opt, has_gt ? pose(c.r.gt_xyz, size_t(frame)) : h, observed_palette, with_alpha(body_observed_color, body_a), true);
     } else {
-        if (has_gt) s.skeletons.push_back(skeleton_22(pose(c.r.gt_xyz, size_t(frame)), gt_palette));
+        if (has_gt) add_track(s, opt, pose(c.r.gt_xyz, size_t(frame)), gt_palette, with_alpha(body_gt_color, body_a), true);
         if (opt.show_reps && c.r.reps > 1)
             for (int k = 0; k < c.r.reps; ++k) {
                 if (k == opt.rep) continue;
-                s.skeletons.push_back(skeleton_22(rep_pose(c, k, frame), pale(pred_palette, 0.62f), 0.0f, 0.013f, false));
+                add_track(s, opt, rep_pose(c, k, frame), pale(pred_palette, 0.62f), with_alpha(body_rep_color, std::min(body_a, 0.3f)),
+                          opt.body.all_reps, 0.0f, 0.013f, false);
             }
-        if (opt.show_highlight) s.skeletons.push_back(skeleton_22(h, pred_palette));
+        if (opt.show_highlight) add_track(s, opt, h, pred_palette, with_alpha(body_pred_color, body_a), true);
         if (opt.show_highlight && opt.zones != zone_stat::none) {
             const std::vector<int> zj = opt.zone_joints.empty() ? std::vector<int>(skeleton::default_zone_joints.begin(), skeleton::default_zone_joints.end()) : opt.zone_joints;
             for (int j : zj) {
@@ -519,6 +539,13 @@ scene strip_scene(const clip & c, const scene_options & opt_in, int n) {
         if (opt.text) s.camera.eye = s.camera.target + (s.camera.eye - s.camera.target) * 1.25f;
         s.floor.center = {s.camera.target[0], c.floor_y, s.camera.target[2]};
     }
+    if (opt.body.draws_bodies()) // each keyframe's figure as a body in its skeleton's (spine) colour
+        for (skeleton_draw & k : s.skeletons) {
+            pose_22 p;
+            std::copy(k.joints.begin(), k.joints.end(), p.begin());
+            s.bodies.push_back(posed_body(*opt.body.rig, opt.body.mesh, p, with_alpha(k.colors[skeleton::pelvis], opt.body.opacity())));
+            if (!opt.body.draws_skeletons()) k.joint_radius_m = 0, std::fill(k.parents.begin(), k.parents.end(), -1);
+        }
     s.floor.contact_shadows = false;
     if (opt.text) {
         const float px = std::max(float(opt.height) / 28.0f, 10.0f);

@@ -7,6 +7,7 @@
 #include "engine/evaluation/calibration.h"
 #include "engine/motion/skeleton.h"
 #include "engine/prediction/results.h"
+#include "render/body-scene.h"
 #include "render/scene.h"
 
 #include <memory>
@@ -51,6 +52,7 @@ struct scene_options {
     int ghosts = 0;                        // earlier frames drawn paler (stop-motion look)
     int ghost_step = 5;                    // frames between ghosts
     bool text = true;                      // overlays (title, time, phase tag, legend, MPJPE)
+    body_options body;                     // skeletons, body meshes or both (render/body-scene.h)
 };
 
 // The results, checked, with per-frame derived data and the camera framing of the whole clip.

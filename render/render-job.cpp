@@ -1,6 +1,7 @@
 #include "render/render-job.h"
 
 #include "engine/core/atomic-file.h"
+#include "engine/body/rig-loader.h"
 #include "engine/core/error.h"
 #include "engine/evaluation/calibration.h"
 #include "engine/motion/skeleton.h"
@@ -54,6 +55,17 @@ option_table make_table() {
          .default_help = "15,20,21,10,11,0: head, wrists, feet, pelvis"},
         {.name = "rep", .type = t::integer, .min = 0, .value_name = "R", .help = "highlight repetition R", .default_help = "the mean of the repetitions"},
         {.name = "ghosts", .type = t::integer, .default_text = "0", .min = 0, .max = max_ghosts, .value_name = "N", .help = "earlier poses drawn paler (stop-motion look)"},
+        {.name = "body", .type = t::choice, .default_text = "skeleton", .choices = "skeleton|mesh|both",
+         .help = "draw each track as a skeleton, a skinned body mesh or both"},
+        {.name = "body-model", .type = t::string, .value_name = "PATH|procedural",
+         .help = "the body: a rigged mesh with a skin (glTF, FBX, X, DAE, ...) or the procedural body",
+         .default_help = "BCN_Epileptic.X of assimp-testmodels, else procedural"},
+        {.name = "bone-map", .type = t::string, .value_name = "MAP.json", .help = "the rig's bones at the 22 joints (docs/bodies.md)",
+         .default_help = "a built-in map that fits"},
+        {.name = "body-alpha", .type = t::number, .min = 0, .max = 1, .value_name = "A", .help = "the bodies' opacity (< 1: translucent)",
+         .default_help = "1 for mesh, 0.45 for both"},
+        {.name = "body-reps", .type = t::choice, .default_text = "mean", .choices = "mean|all",
+         .help = "a body for the highlighted track only, or a faint one for every repetition too"},
         {.name = "no-reps", .help = "hide the faint repetitions"},
         {.name = "no-gt", .help = "hide the ground truth"},
         {.name = "no-trails", .help = "hide the root trajectories on the floor"},
@@ -112,6 +124,15 @@ render_job job_from_options(const option_values & v) {
     so.trails = !v.flag("no-trails");
     so.text = !v.flag("no-text");
     so.highlight_outside = !v.flag("no-outside");
+    so.body.mode = parse_body_mode(v.text("body"));
+    if (v.given("body-alpha")) so.body.alpha = float(v.number("body-alpha"));
+    so.body.all_reps = v.text("body-reps") == "all";
+    j.body_model = v.text("body-model");
+    j.bone_map = v.text("bone-map");
+    if (so.body.mode == body_mode::skeleton)
+        for (const char * o : {"body-model", "bone-map", "body-alpha", "body-reps"})
+            if (v.given(o)) fail_usage("--%s: draws bodies, which --body skeleton (the default) does not; add --body mesh or --body both", o);
+    if (j.body_model == "procedural" && !j.bone_map.empty()) fail_usage("--bone-map: the procedural body has no bones to map");
     j.egl.platform = v.text("egl-platform");
     if (v.given("egl-device")) j.egl.device = int(v.integer("egl-device"));
     j.egl.api = v.text("gl-api");
@@ -165,6 +186,11 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     }
     const render_job & jb = *use;
     const clip c = prepare_clip(read_results(jb.input), jb.input, jb.scene);
+    // The body is read before the GL context exists, so a bad file fails fast.
+    std::shared_ptr<const body::body_rig> rig;
+    std::string body_note;
+    if (jb.scene.body.mode != body_mode::skeleton)
+        rig = std::make_shared<const body::body_rig>(body::open_body_rig(jb.body_model, jb.bone_map, body_note));
     if (job.still >= c.frames) fail("--still %d: the clip has frames 0..%d", job.still, c.frames - 1);
     render_summary sum;
     sum.video_fps = job.fps > 0 ? job.fps : c.r.fps;
@@ -203,11 +229,20 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     setup.height = job.height;
     setup.msaa = std::min(std::max(ro.msaa, 1), ctx.info().max_samples);
     setup.transparency = rr.transparency();
+    render_job with_body;
+    if (rig) {
+        with_body = jb;
+        with_body.scene.body.rig = rig;
+        with_body.scene.body.mesh = rr.upload_body_mesh(body_mesh_of(*rig));
+        setup.body = format("%s (%zu vertices), %s", rig->name.c_str(), rig->positions.size(), name_of(jb.scene.body.mode));
+        if (!body_note.empty()) setup.body += "; " + body_note;
+    }
+    const render_job & jr = rig ? with_body : jb;
     if (cb.on_setup) cb.on_setup(setup);
 
     if (single) {
         frame_writer * const image[] = {image_writer.get()};
-        draw_to_writers(rr, jb.strip > 0 ? strip_scene(c, jb.scene, jb.strip) : frame_scene(c, jb.scene, jb.still), image);
+        draw_to_writers(rr, jr.strip > 0 ? strip_scene(c, jr.scene, jr.strip) : frame_scene(c, jr.scene, jr.still), image);
         image_writer->finish();
         sum.image = job.image;
         sum.image_what = job.strip > 0 ? format("%d keyframes", std::min(job.strip, c.frames)) : format("frame %d", job.still);
@@ -217,7 +252,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<frame_writer *> sinks;
     for (auto & w : writers) sinks.push_back(w.get());
-    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jb.scene, f); }, sinks, cb.on_frame);
+    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jr.scene, f); }, sinks, cb.on_frame);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
     if (!job.video.empty()) sum.codec = writers.back()->codec();

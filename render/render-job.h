@@ -32,6 +32,8 @@ struct render_job {
     int strip = 0;                // this many keyframes in one PNG (0: none)
     std::string image;            // the PNG of the still or the strip
     std::string calibration;      // calibrated zones (mdmp eval --calibrate), read by run_render_job ("": k·σ)
+    std::string body_model;       // --body-model: a rigged file, "procedural", or "" (the default rigged body)
+    std::string bone_map;         // --bone-map: the rig's bone map ("": a built-in one)
     egl_options egl;
 };
 
@@ -49,6 +51,7 @@ struct render_setup {             // known once the GL context exists, before th
     int msaa = 0;                 // the samples used (clamped to the context's maximum)
     std::string msaa_why;         // " (auto)", " (auto: software renderer, ...)" or ""
     std::string transparency;     // renderer::transparency()
+    std::string body;             // the body drawn ("": skeletons only), and a note when the default fell back
 };
 
 struct render_summary {

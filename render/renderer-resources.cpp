@@ -3,6 +3,7 @@
 #include "render/renderer.h"
 
 #include "engine/core/error.h"
+#include "render/body-pass.h"
 #include "render/gl-state.h"
 #include "render/shaders.h"
 #include "render/text-layer.h"
@@ -69,7 +70,7 @@ renderer::renderer(const gl_caps & caps, gl_loader load, const renderer_options 
     make_builtin_meshes();
 }
 
-// Out of line, where text_layer is complete.
+// Out of line, where text_layer and body_pass are complete.
 renderer::~renderer() = default;
 
 void renderer::set_transparency(const std::string & why_not_oit) {

@@ -3,6 +3,7 @@
 #include "render/renderer.h"
 
 #include "engine/core/error.h"
+#include "render/body-pass.h"
 #include "render/gl-state.h"
 #include "render/math.h"
 #include "render/text-layer.h"
@@ -80,6 +81,7 @@ std::array<int, 4> renderer::translucent_rect(const scene & s, const mat4 & vp) 
         for (int k = 0; k < 8; ++k)
             pts.push_back(transform_point(s.meshes[i].model, {k & 1 ? m.hi[0] : m.lo[0], k & 2 ? m.hi[1] : m.lo[1], k & 4 ? m.hi[2] : m.lo[2]}));
     }
+    body_pass::translucent_points(s, pts);
     return screen_rect(pts, vp, t_.width, t_.height);
 }
 
@@ -101,6 +103,8 @@ void renderer::check_scene(const scene & s) const {
         if (id == 0 || id > meshes_.size())
             fail("scene.meshes[%zu]: mesh handle %u was not uploaded to this renderer (%zu meshes)", i, id, meshes_.size());
     }
+    if (bodies_) bodies_->check(s);
+    else if (!s.bodies.empty()) fail("scene.bodies[0]: no body mesh was uploaded to this renderer");
 }
 
 void renderer::draw(const scene & s) {
@@ -185,6 +189,10 @@ void renderer::render_frame(const scene & s) {
     gl_.Uniform3fv(mesh_u_.light_dir, 1, light.data());
     gl_.Uniform1f(mesh_u_.translucent, 0.0f);
     draw_opaque(s);
+    if (!s.bodies.empty()) { // skinned bodies: render/body-pass.h
+        bodies_->draw_opaque(s, {vp.data(), s.camera.eye, light});
+        gl_.UseProgram(mesh_prog_.id());
+    }
 
     const std::array<int, 4> oit_rect = draw_translucent(s, vp);
     resolve_and_composite(oit_rect);
@@ -341,7 +349,8 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
     tmeshes.clear();
     for (size_t i = 0; i < s.meshes.size(); ++i)
         if (s.meshes[i].color[3] < 1.0f) tmeshes.push_back(i);
-    if (s.spheres.empty() && tmeshes.empty()) return {0, 0, 0, 0};
+    const bool tbodies = body_pass::has_translucent(s);
+    if (s.spheres.empty() && tmeshes.empty() && !tbodies) return {0, 0, 0, 0};
     // Sorted blending needs the spheres back to front (instances rasterise in order); OIT takes them as given.
     std::vector<std::pair<float, size_t>> order;
     const vec3 fwd = normalize(s.camera.target - s.camera.eye);
@@ -369,6 +378,10 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
         for (size_t i : tmeshes) {
             scratch_[1].assign(1, mesh_instance(s.meshes[i]));
             draw_instances(meshes_[s.meshes[i].mesh.id - 1], scratch_[1]);
+        }
+        if (tbodies) {
+            bodies_->draw_translucent(s, {vp.data(), s.camera.eye, normalize(vec3{0.35f, 0.9f, 0.45f})}, oit_);
+            gl_.UseProgram(mesh_prog_.id());
         }
     };
     // Front faces only, depth-tested against the opaque geometry, no depth writes.

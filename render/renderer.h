@@ -38,6 +38,7 @@
 namespace mdmp::render {
 
 class text_layer;
+class body_pass;
 
 inline constexpr int max_target_size = 8192; // pixels per side, for renderer_options, resize and draw_target
 
@@ -74,6 +75,8 @@ public:
     void resize(int width, int height);
     // Uploads a triangle mesh for scene::meshes; throws naming the first bad index or size mismatch.
     mesh_handle upload_mesh(const mesh_data & m);
+    // Uploads a skinned body for scene::bodies (render/body-pass.h); throws naming the first bad field.
+    body_mesh_handle upload_body_mesh(const body_mesh_data & m);
 
     void draw(const scene & s); // opaque pass, translucent pass, MSAA resolve, OIT composite
     void draw(const scene & s, const draw_target & t); // the same, then blitted into the caller's viewport
@@ -160,6 +163,7 @@ private:
     GLint bg_top_ = -1, bg_bottom_ = -1;
     std::vector<instance> scratch_[4];
     std::unique_ptr<text_layer> text_; // made with the first frame that has overlays
+    std::unique_ptr<body_pass> bodies_; // made with the first body mesh uploaded
     std::vector<std::vector<instance>> mesh_scratch_; // opaque instances per uploaded mesh
     std::vector<size_t> translucent_meshes_;           // scene::meshes indices with alpha < 1
     std::vector<vec3> rect_points_;

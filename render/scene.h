@@ -53,6 +53,33 @@ struct mesh_draw {
     rgba color{0.8f, 0.8f, 0.8f, 1};
 };
 
+// A skinned body mesh for renderer::upload_body_mesh (render/body-pass.h): bind-pose positions and normals,
+// four joint indices and weights per vertex (the weights of a vertex sum to 1), triangles counter-clockwise
+// seen from outside.
+struct body_mesh_data {
+    std::vector<vec3> positions, normals;
+    std::vector<std::array<uint8_t, 4>> joints;
+    std::vector<std::array<float, 4>> weights;
+    std::vector<uint32_t> indices;
+};
+
+struct body_mesh_handle {
+    uint32_t id = 0;
+};
+
+inline constexpr int max_body_joints = 32; // matrices in a body's palette (shaders/skinned.vert)
+
+// One posed body: the uploaded mesh, one skinning matrix per joint (row-major 3x4, bind space -> world:
+// linear blend skinning in the vertex shader) and a colour. Alpha 1: opaque; alpha < 1: drawn with the
+// translucent spheres (front faces only). lo/hi bound the posed body in world space (the translucent
+// pass's scissor rectangle).
+struct body_draw {
+    body_mesh_handle mesh;
+    std::vector<std::array<float, 12>> palette{};
+    rgba color{0.8f, 0.8f, 0.8f, 1};
+    vec3 lo{}, hi{};
+};
+
 // A translucent (or opaque when alpha = 1) sphere, e.g. a presence zone.
 struct sphere_draw {
     vec3 center{};
@@ -111,6 +138,7 @@ struct scene {
     std::vector<sphere_draw> spheres;     // translucent: weighted blended OIT (any order), else sorted by the backend
     std::vector<segment_draw> segments;
     std::vector<mesh_draw> meshes;        // uploaded meshes (renderer::upload_mesh)
+    std::vector<body_draw> bodies;        // skinned bodies (renderer::upload_body_mesh)
     std::vector<text_overlay> texts;
 };
 

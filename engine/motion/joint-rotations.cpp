@@ -63,6 +63,37 @@ joint_quat to_quat(const mat3d & m) {
 
 } // namespace
 
+std::array<joint_mat3, J> fit_world_rotations(const std::array<std::array<float, 3>, J> & offsets, std::span<const float> xyz) {
+    if (xyz.size() != size_t(J) * 3) fail("joint rotations: expected [%d, 3] positions, got %zu values", J, xyz.size());
+    static const auto children = children_of();
+    auto off = [&](int j) { return vec3d(offsets[size_t(j)][0], offsets[size_t(j)][1], offsets[size_t(j)][2]); };
+    auto P = [&](int j) { return vec3d(xyz[size_t(j) * 3], xyz[size_t(j) * 3 + 1], xyz[size_t(j) * 3 + 2]); };
+    std::array<mat3d, J> G;
+    std::array<joint_mat3, J> out;
+    for (int j = 0; j < J; ++j) { // parents come before their children
+        const int par = skeleton::parents[size_t(j)];
+        const mat3d Gp = par < 0 ? mat3d::Identity() : G[size_t(par)];
+        const auto & ch = children[size_t(j)];
+        mat3d Gj = Gp;
+        if (ch.size() == 1) {
+            const vec3d rest = Gp * off(ch[0]);
+            const vec3d obs = P(ch[0]) - P(j);
+            if (rest.norm() > 1e-9 && obs.norm() > 1e-9) Gj = rotation_between(rest, obs) * Gp;
+        } else if (ch.size() > 1) {
+            std::vector<vec3d> rest, obs;
+            for (int c : ch) {
+                rest.push_back(off(c));
+                obs.push_back(P(c) - P(j));
+            }
+            Gj = fit_rotation(rest, obs);
+        }
+        G[size_t(j)] = Gj;
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) out[size_t(j)][size_t(a * 3 + b)] = Gj(a, b);
+    }
+    return out;
+}
+
 joint_rotations rotations_from_positions(std::span<const float> xyz, int frames) {
     if (frames < 1 || xyz.size() != size_t(frames) * J * 3)
         fail("joint rotations: expected [frames, %d, 3] positions for %d frames, got %zu values", J, frames, xyz.size());
@@ -72,33 +103,19 @@ joint_rotations rotations_from_positions(std::span<const float> xyz, int frames)
     fit_rest_pose(r, xyz, children);
     const size_t n = size_t(frames) * J;
     r.local.resize(n), r.world.resize(n), r.world_matrix.resize(n);
-    std::array<mat3d, J> G;
+    auto to_mat = [](const joint_mat3 & m) {
+        mat3d g;
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) g(a, b) = m[size_t(a * 3 + b)];
+        return g;
+    };
     for (int f = 0; f < frames; ++f) {
-        auto P = [&](int j) {
-            const float * p = xyz.data() + (size_t(f) * J + size_t(j)) * 3;
-            return vec3d(p[0], p[1], p[2]);
-        };
-        for (int j = 0; j < J; ++j) { // parents come before their children
+        const auto G = fit_world_rotations(r.offsets, xyz.subspan(size_t(f) * J * 3, size_t(J) * 3));
+        for (int j = 0; j < J; ++j) {
             const int par = skeleton::parents[size_t(j)];
-            const mat3d Gp = par < 0 ? mat3d::Identity() : G[size_t(par)];
-            const auto & ch = children[size_t(j)];
-            mat3d Gj = Gp;
-            if (ch.size() == 1) {
-                const vec3d rest = Gp * offset(r, ch[0]);
-                const vec3d obs = P(ch[0]) - P(j);
-                if (rest.norm() > 1e-9 && obs.norm() > 1e-9) Gj = rotation_between(rest, obs) * Gp;
-            } else if (ch.size() > 1) {
-                std::vector<vec3d> rest, obs;
-                for (int c : ch) {
-                    rest.push_back(offset(r, c));
-                    obs.push_back(P(c) - P(j));
-                }
-                Gj = fit_rotation(rest, obs);
-            }
-            G[size_t(j)] = Gj;
+            const mat3d Gj = to_mat(G[size_t(j)]), Gp = par < 0 ? mat3d::Identity() : to_mat(G[size_t(par)]);
             const size_t at = size_t(f) * J + size_t(j);
-            for (int a = 0; a < 3; ++a)
-                for (int b = 0; b < 3; ++b) r.world_matrix[at][size_t(a * 3 + b)] = Gj(a, b);
+            r.world_matrix[at] = G[size_t(j)];
             r.world[at] = to_quat(Gj);
             r.local[at] = to_quat(Gp.transpose() * Gj);
         }

@@ -34,6 +34,11 @@ struct joint_rotations {
 // Throws mdmp::error when xyz does not hold [frames, 22, 3] values or frames < 1.
 joint_rotations rotations_from_positions(std::span<const float> xyz, int frames);
 
+// The world rotations of one frame ([22, 3] positions) that turn the given rest offsets onto its bones, by
+// the rule above: the fit behind rotations_from_positions, for a rest pose of the caller's (a body rig's).
+std::array<joint_mat3, skeleton::n_joints> fit_world_rotations(const std::array<std::array<float, 3>, skeleton::n_joints> & offsets,
+                                                               std::span<const float> xyz);
+
 // Hamilton product and rotation of a vector, for forward kinematics over the rest offsets.
 joint_quat quat_multiply(const joint_quat & a, const joint_quat & b);
 std::array<double, 3> quat_rotate(const joint_quat & q, const std::array<double, 3> & v);
