@@ -20,6 +20,10 @@ add_executable(mdmp_tests
   engine/diffusion/test-noise.cpp
   engine/diffusion/test-sampler.cpp
   engine/diffusion/test-schedule.cpp
+  engine/body/test-body-pose.cpp
+  engine/body/test-bone-map.cpp
+  engine/body/test-mesh-export.cpp
+  engine/body/test-rig-loader.cpp
   engine/motion/test-bvh.cpp
   engine/motion/test-humanml.cpp
   engine/motion/test-humanml-features.cpp
@@ -56,6 +60,12 @@ target_compile_definitions(mdmp_tests PRIVATE
   MDMP_VERSION="${PROJECT_VERSION}"
   MDMP_CMU22_DIR="${PROJECT_SOURCE_DIR}/../shared/data/cmu22")
 add_dependencies(mdmp_tests mdmp)
+# The glTF export is loaded back with assimp where the build has it.
+find_package(assimp QUIET)
+if(assimp_FOUND)
+  target_link_libraries(mdmp_tests PRIVATE assimp::assimp)
+  set_source_files_properties(engine/body/test-mesh-export.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ASSIMP=1)
+endif()
 gtest_discover_tests(mdmp_tests
   TEST_FILTER "-FullSize*"
   DISCOVERY_TIMEOUT 60)

@@ -157,7 +157,8 @@ int write_obj_sequence(const std::string & pattern, const body_rig & rig, std::s
     check_track(pattern, xyz, frames);
     check_rig(rig);
     const bool numbered = pattern.find('%') != std::string::npos;
-    if (!numbered) std::filesystem::create_directories(pattern);
+    const std::filesystem::path dir = numbered ? std::filesystem::path(pattern).parent_path() : std::filesystem::path(pattern);
+    if (!dir.empty()) std::filesystem::create_directories(dir);
     for (int f = 0; f < frames; ++f) {
         const std::string path = numbered ? mdmp::format(pattern.c_str(), f) : (std::filesystem::path(pattern) / mdmp::format("frame_%04d.obj", f)).string();
         const body_pose p = pose_body(rig, xyz.subspan(size_t(f) * J * 3, size_t(J) * 3));

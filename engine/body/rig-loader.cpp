@@ -53,8 +53,10 @@ int follow_joint(const aiNode * n, const std::map<std::string, int> & mapped) {
 
 std::string missing_bones(const aiScene * s, const bone_map & map) {
     std::string miss;
+    int n = 0;
     for (int j = 0; j < J; ++j)
-        if (!s->mRootNode->FindNode(map.bones[size_t(j)].c_str())) miss += (miss.empty() ? "" : ", ") + map.bones[size_t(j)];
+        if (!s->mRootNode->FindNode(map.bones[size_t(j)].c_str()) && n++ < 2) miss += (miss.empty() ? "" : ", ") + map.bones[size_t(j)];
+    if (n > 2) miss += mdmp::format(" and %d more", n - 2);
     return miss;
 }
 
