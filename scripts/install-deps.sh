@@ -7,7 +7,7 @@ packages=(
   libeigen3-dev libopenblas-dev libopenblas0-pthread libdnnl-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-torch python3-numpy
-  assimp-testmodels
+  assimp-testmodels libassimp-dev
   libegl-dev libgles-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libdeflate-dev
   libfreetype-dev fonts-dejavu-core python3-matplotlib python3-jsonschema
   libglfw3-dev libimgui-dev xvfb xauth x11-utils xdotool

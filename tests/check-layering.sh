@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The include rules of the architecture (docs/architecture.md), checked on the sources:
 #   app -> script|viewer -> render -> engine, never back; render/ and engine/ know no window system;
-#   inside engine/: core <- formats <- network <- diffusion <- prediction <- evaluation, and core <- motion <- prediction;
+#   inside engine/: core <- formats <- network <- diffusion <- prediction <- evaluation, core <- motion <- prediction,
+#   and core <- motion <- body (rigged and procedural bodies, no GL);
 #   production code includes nothing from tests/.
 #   bash tests/check-layering.sh ROOT
 set -euo pipefail
@@ -14,7 +15,7 @@ rank() {
   case $1 in
     engine/core/*) echo 0 ;;
     engine/formats/*|engine/motion/*) echo 1 ;;
-    engine/network/*) echo 2 ;;
+    engine/network/*|engine/body/*) echo 2 ;;
     engine/diffusion/*) echo 3 ;;
     engine/prediction/*) echo 4 ;;
     engine/evaluation/*) echo 5 ;;

@@ -1,6 +1,8 @@
 # Renderer tests: real frames on headless EGL (llvmpipe in CI), golden images, video round trips. One file
 # per module of render/ (test-<module>.cpp); `mdmp render` end to end is tests/app/test-render-command.cpp.
 add_executable(mdmp_render_tests
+  test-body-pass.cpp
+  test-body-scene.cpp
   test-build-scene.cpp
   test-egl-context.cpp
   test-frame-writer.cpp
