@@ -62,4 +62,6 @@ target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fon
 if(MDMP_BUILD_BENCH)
   add_executable(mdmp_bench_render ${PROJECT_SOURCE_DIR}/bench/bench-render.cpp ${PROJECT_SOURCE_DIR}/tests/support/demo-clip.cpp)
   target_link_libraries(mdmp_bench_render PRIVATE mdmp_render)
+  add_executable(mdmp_bench_bodies ${PROJECT_SOURCE_DIR}/bench/bench-bodies.cpp ${PROJECT_SOURCE_DIR}/tests/support/demo-clip.cpp)
+  target_link_libraries(mdmp_bench_bodies PRIVATE mdmp_render)
 endif()

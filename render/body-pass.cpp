@@ -112,8 +112,13 @@ void body_pass::draw(const body_draw & b) {
 
 void body_pass::draw_opaque(const scene & s, const frame & f) {
     uniforms(f, false, false);
+    // Back faces culled: bodies are closed surfaces seen from outside, and on a software renderer the
+    // triangles are the cost (the renderer's state guard restores the culling).
+    gl_.Enable(GL_CULL_FACE);
+    gl_.CullFace(GL_BACK);
     for (const body_draw & b : s.bodies)
         if (b.color[3] >= 1.0f) draw(b);
+    gl_.Disable(GL_CULL_FACE);
 }
 
 void body_pass::draw_translucent(const scene & s, const frame & f, bool oit) {

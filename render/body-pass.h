@@ -23,7 +23,7 @@ public:
         const float * view_proj; // column-major, as the renderer's passes use it (drawn upside down)
         vec3 eye, light_dir;
     };
-    // The opaque bodies, both sides lit; depth test as the caller set it. Leaves this pass's program bound.
+    // The opaque bodies, front faces; depth test as the caller set it. Leaves this pass's program bound.
     void draw_opaque(const scene & s, const frame & f);
     // The translucent bodies (alpha < 1), front faces, blend state as the caller set it; oit: into the
     // weighted blended OIT targets. Leaves this pass's program bound.

@@ -9,7 +9,7 @@ namespace mdmp::body {
 namespace {
 
 using namespace skeleton;
-constexpr int stacks = 12, slices = 18;
+constexpr int stacks = 10, slices = 14;
 
 vec3f add(vec3f a, vec3f b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
 vec3f sub(vec3f a, vec3f b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
