@@ -63,6 +63,9 @@ render::scene_options panel_options(const panel_spec & p, int width, int height)
     o.highlight_outside = p.outside;
     o.ghosts = p.ghosts;
     o.ghost_step = p.ghost_step;
+    o.body.mode = p.body;
+    o.body.alpha = p.body_alpha;
+    o.body.all_reps = p.body_all_reps;
     o.text = false;
     return o;
 }
@@ -85,6 +88,10 @@ scene blend_scenes(const scene & a, const scene & b, float u) {
     auto mix = [u](render::vec3 x, render::vec3 y) { return render::vec3{x[0] + (y[0] - x[0]) * u, x[1] + (y[1] - x[1]) * u, x[2] + (y[2] - x[2]) * u}; };
     for (size_t i = 0; i < s.skeletons.size(); ++i)
         for (size_t j = 0; j < s.skeletons[i].joints.size(); ++j) s.skeletons[i].joints[j] = mix(a.skeletons[i].joints[j], b.skeletons[i].joints[j]);
+    if (a.bodies.size() == b.bodies.size()) // slow motion: the skinning matrices blended like the joints
+        for (size_t i = 0; i < s.bodies.size(); ++i)
+            for (size_t j = 0; j < s.bodies[i].palette.size() && j < b.bodies[i].palette.size(); ++j)
+                for (size_t k = 0; k < 12; ++k) s.bodies[i].palette[j][k] += (b.bodies[i].palette[j][k] - a.bodies[i].palette[j][k]) * u;
     for (size_t i = 0; i < s.spheres.size(); ++i) {
         s.spheres[i].center = mix(a.spheres[i].center, b.spheres[i].center);
         s.spheres[i].radius_m = a.spheres[i].radius_m + (b.spheres[i].radius_m - a.spheres[i].radius_m) * u;

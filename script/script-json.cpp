@@ -141,7 +141,7 @@ camera_spec read_camera(const json & j, const std::string & p, issues & errs) {
 panel_spec read_panel(const json & j, const std::string & p, issues & errs, const script & s, const std::map<std::string, int> & named_cameras,
                       std::vector<camera_spec> & cameras) {
     panel_spec pn;
-    object_reader o(&j, p, errs, {"input", "title", "tracks", "zones", "camera", "mpjpe", "phase", "trails", "outside", "ghosts", "ghost-step"});
+    object_reader o(&j, p, errs, {"input", "title", "tracks", "zones", "camera", "mpjpe", "phase", "trails", "outside", "ghosts", "ghost-step", "body"});
     if (!o.ok()) return pn;
     if (o.has("input")) {
         pn.input = o.text("input");
@@ -183,6 +183,20 @@ panel_spec read_panel(const json & j, const std::string & p, issues & errs, cons
     pn.outside = o.boolean("outside", true);
     pn.ghosts = int(o.integer("ghosts", 0, {.min = 0, .max = render::max_ghosts}));
     pn.ghost_step = int(o.integer("ghost-step", 5, {.min = 1, .max = 1000}));
+    if (const json * b = o.get("body")) {
+        if (b->is_string()) {
+            pn.body = render::parse_body_mode(o.choice("body", "skeleton|mesh|both", "skeleton"));
+        } else {
+            object_reader bo(b, o.at("body"), errs, {"mode", "model", "bone-map", "alpha", "reps"});
+            pn.body = render::parse_body_mode(bo.choice("mode", "skeleton|mesh|both", "mesh"));
+            pn.body_model = bo.text("model");
+            pn.bone_map = bo.text("bone-map");
+            pn.body_alpha = float(bo.number("alpha", -1, {.min = 0, .max = 1}));
+            if (!bo.has("alpha")) pn.body_alpha = -1;
+            pn.body_all_reps = bo.choice("reps", "mean|all", "mean") == "all";
+            if (pn.body_model == "procedural" && !pn.bone_map.empty()) errs.add(bo.at("bone-map"), "the procedural body has no bones to map");
+        }
+    }
     const json * c = o.get("camera");
     if (!c) {
         cameras.push_back({});

@@ -1,5 +1,6 @@
 #include "script/script-render.h"
 
+#include "engine/body/rig-loader.h"
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "render/canvas.h"
@@ -20,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -156,6 +158,7 @@ void write_strips(const script & s, const render_options & o, const frame_painte
         render::scene_options so = fp.panels[size_t(out.panel)].opt;
         so.width = w, so.height = h, so.text = true;
         so.camera = s.cameras[size_t(p.camera)].preset;
+        if (so.body.rig) so.body.mesh = r.upload_body_mesh(render::body_mesh_of(*so.body.rig));
         render::scene strip = render::strip_scene(fp.panels[size_t(out.panel)].clip, so, out.keyframes);
         if (!p.title.empty() && !strip.texts.empty()) strip.texts[0].text = p.title;
         r.draw(strip);
@@ -207,6 +210,21 @@ render_report render_script(script s, const render_options & o, const render_cal
 
     std::vector<int> steps_of_panel;
     frame_painter fp = make_painter(s, results, steps_of_panel);
+    // The panels' bodies, read before the GL context exists (one rig per file and map, shared).
+    std::map<std::string, std::shared_ptr<const body::body_rig>> rigs;
+    for (size_t i = 0; i < s.panels.size(); ++i) {
+        const panel_spec & p = s.panels[i];
+        if (p.body == render::body_mode::skeleton) continue;
+        const std::string model = p.body_model.empty() || p.body_model == "procedural" ? p.body_model : resolve_path(s, p.body_model);
+        const std::string map = p.bone_map.empty() ? "" : resolve_path(s, p.bone_map);
+        auto & rig = rigs[model + "\n" + map];
+        if (!rig) {
+            std::string note;
+            rig = std::make_shared<const body::body_rig>(body::open_body_rig(model, map, note));
+            if (!note.empty() && io.on_note) io.on_note(note);
+        }
+        fp.panels[i].opt.body.rig = rig;
+    }
     const std::vector<frame_cue> cues = expand_timeline(s, fp.frames, steps_of_panel);
     rep.frames = int(cues.size());
     frame_sinks sinks(s, o, rep.frames);
@@ -218,6 +236,8 @@ render_report render_script(script s, const render_options & o, const render_cal
     const int msaa = resolve_msaa(s, caps, msaa_why);
     const render::gl_api gl = render::load_gl_api(render::egl_context::loader());
     open_renderers(fp, gl, caps, msaa);
+    for (size_t i = 0; i < fp.panels.size(); ++i)
+        if (fp.panels[i].opt.body.rig) fp.panels[i].opt.body.mesh = fp.panel_r[i]->upload_body_mesh(render::body_mesh_of(*fp.panels[i].opt.body.rig));
     if (cb.on_setup)
         cb.on_setup(mdmp::format("%s, %dx%d, %zu panel%s, MSAA %d%s, %d frames", ctx.describe().c_str(), s.width, s.height, s.panels.size(),
                                  s.panels.size() == 1 ? "" : "s", msaa, msaa_why.c_str(), rep.frames));

@@ -70,6 +70,11 @@ struct panel_spec {
     std::string calibration_label{};      // its legend ("90 % zone (calibrated on cmu22:val)"), set when the file is read
     bool mpjpe = true, phase = true, trails = true, outside = true;
     int ghosts = 0, ghost_step = 5;
+    // Bodies (render/body-scene.h): "body": "mesh" or {"mode", "model", "bone-map", "alpha", "reps"}.
+    render::body_mode body = render::body_mode::skeleton;
+    std::string body_model{}, bone_map{}; // resolved against the script's folder ("procedural": no file)
+    float body_alpha = -1;                // -1: auto
+    bool body_all_reps = false;
     int camera = 0;                     // index into script::cameras (linked panels share one)
 };
 

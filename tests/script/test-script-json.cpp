@@ -201,3 +201,23 @@ TEST(ScriptJson, ScaleMultipliesEverySize) {
     EXPECT_EQ(s.outputs[1].width, 400);
     EXPECT_EQ(s.outputs[1].height, 100);
 }
+
+TEST(ScriptJson, PanelBodies) {
+    json j = minimal();
+    j["panels"] = json::array({{{"body", "mesh"}}, {{"body", {{"model", "procedural"}, {"alpha", 0.5}, {"reps", "all"}}}}, json::object()});
+    const script::script s = parse_script(j, "s.json", "");
+    ASSERT_EQ(s.panels.size(), 3u);
+    EXPECT_EQ(s.panels[0].body, render::body_mode::mesh);
+    EXPECT_LT(s.panels[0].body_alpha, 0.0f); // auto
+    EXPECT_EQ(s.panels[1].body, render::body_mode::mesh);
+    EXPECT_EQ(s.panels[1].body_model, "procedural");
+    EXPECT_FLOAT_EQ(s.panels[1].body_alpha, 0.5f);
+    EXPECT_TRUE(s.panels[1].body_all_reps);
+    EXPECT_EQ(s.panels[2].body, render::body_mode::skeleton);
+    j["panels"] = json::array({{{"body", "skin"}}});
+    EXPECT_NE(error_of(j).find("/panels/0/body"), std::string::npos) << error_of(j);
+    j["panels"] = json::array({{{"body", {{"alpha", 2}}}}});
+    EXPECT_NE(error_of(j).find("/panels/0/body/alpha"), std::string::npos) << error_of(j);
+    j["panels"] = json::array({{{"body", {{"model", "procedural"}, {"bone-map", "m.json"}}}}});
+    EXPECT_NE(error_of(j).find("/panels/0/body/bone-map"), std::string::npos) << error_of(j);
+}

@@ -179,3 +179,25 @@ TEST_F(ScriptRender, BadInputsAreReportedBeforeAnythingIsWritten) {
         EXPECT_NE(std::string(e.what()).find("/timeline/2/panel: panel 1's input 'demo' has no denoising steps"), std::string::npos) << e.what();
     }
 }
+
+TEST_F(ScriptRender, PanelsDrawBodies) {
+    // A body panel and a skeleton panel side by side, with a strip of the body panel: the body panel
+    // differs from the same panel drawn as skeletons.
+    temp_dir d;
+    const std::string res = write_demo(d);
+    auto frame_of = [&](const json & body, const std::string & out) {
+        json j = two_panels(res);
+        j["timeline"] = json::parse(R"([{"play": {"from": 14, "to": 14}}])");
+        j["outputs"] = json::parse(R"([{"png": "frames"}, {"strip": "strip.png", "panel": 1, "keyframes": 3, "size": [320, 120]}])");
+        if (!body.is_null()) j["panels"][1]["body"] = body;
+        script::render_script(load(j, d), {.out_dir = d.file(out)});
+        return cv::imread(d.file(out + "/frames/frame_00000.png"));
+    };
+    const cv::Mat skel = frame_of(nullptr, "skel"), mesh = frame_of({{"model", "procedural"}}, "mesh");
+    ASSERT_FALSE(skel.empty());
+    ASSERT_FALSE(mesh.empty());
+    const cv::Rect left(0, 0, 150, 150), right(170, 0, 150, 150);
+    EXPECT_EQ(cv::norm(skel(left), mesh(left), cv::NORM_L1), 0.0);
+    EXPECT_GT(cv::norm(skel(right), mesh(right), cv::NORM_L1), 1000.0);
+    EXPECT_TRUE(fs::exists(d.file("mesh/strip.png")));
+}
