@@ -75,7 +75,7 @@ int cmd_convert(int argc, char ** argv) {
     if (to == "mesh") {
         std::string note;
         const body::body_rig rig = body::open_body_rig(v.text("body-model"), v.text("bone-map"), note);
-        if (!note.empty()) std::fprintf(stderr, "note: %s\n", note.c_str());
+        if (!note.empty()) std::fprintf(stderr, "note: body: %s\n", note.c_str());
         if (oext == ".glb") {
             check_writable(out);
             body::write_gltf_track(out, rig, m.xyz, m.frames, m.fps, rig.name);

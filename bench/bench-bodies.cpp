@@ -83,7 +83,7 @@ int main(int argc, char ** argv) {
         for (const std::string & m : models) {
             std::string note;
             const auto rig = std::make_shared<const body::body_rig>(body::open_body_rig(m, "", note));
-            if (!note.empty()) std::printf("note: %s\n", note.c_str());
+            if (!note.empty()) std::printf("note: body: %s\n", note.c_str());
             scene_options b = so;
             b.body.mode = body_mode::mesh;
             b.body.all_reps = true;

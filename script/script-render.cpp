@@ -221,7 +221,7 @@ render_report render_script(script s, const render_options & o, const render_cal
         if (!rig) {
             std::string note;
             rig = std::make_shared<const body::body_rig>(body::open_body_rig(model, map, note));
-            if (!note.empty() && io.on_note) io.on_note(note);
+            if (!note.empty() && io.on_note) io.on_note("body: " + note);
         }
         fp.panels[i].opt.body.rig = rig;
     }

@@ -172,8 +172,8 @@ body_rig open_body_rig(const std::string & model, const std::string & bone_map_p
     if (model == "procedural") return procedural_body();
     if (!model.empty()) return bone_map_path.empty() ? load_body_rig(model) : load_body_rig(model, load_bone_map(bone_map_path));
     if (!have_rig_loader() || !std::filesystem::exists(default_body_model)) {
-        note = have_rig_loader() ? mdmp::format("body: %s is missing (Debian package assimp-testmodels); drawing the procedural body", default_body_model)
-                                 : "body: this build has no rigged-mesh loader (libassimp-dev); drawing the procedural body";
+        note = have_rig_loader() ? mdmp::format("%s is missing (Debian package assimp-testmodels); drawing the procedural body", default_body_model)
+                                 : "this build has no rigged-mesh loader (libassimp-dev); drawing the procedural body";
         return procedural_body();
     }
     return bone_map_path.empty() ? load_body_rig(default_body_model, builtin_bone_map("bcn-epileptic"))

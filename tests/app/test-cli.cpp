@@ -147,6 +147,25 @@ std::vector<std::string> command_names(const temp_dir & d) {
 
 // features -> positions -> BVH -> positions -> features: frame counts and shapes survive, and the
 // positions come back from the BVH.
+TEST(Cli, ConvertMeshWritesGltfAndObjFrames) {
+    temp_dir d;
+    auto f = input_features(30);
+    write_npy(d.file("f.npy"), {30, 263}, f.data());
+    run_result r = run(d, "convert " + d.file("f.npy") + " " + d.file("b.glb") + " --mesh --body-model procedural");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("skinned to 22 joints, 30 frames at 20 fps (glTF 2.0)"), std::string::npos) << r.out;
+    EXPECT_EQ(read_bytes(d.file("b.glb")).substr(0, 4), "glTF");
+    r = run(d, "convert " + d.file("f.npy") + " " + d.file("obj/b_%03d.obj") + " --mesh --body-model procedural");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(d.file("obj/b_029.obj")));
+    EXPECT_FALSE(std::filesystem::exists(d.file("obj/b_030.obj")));
+    r = run(d, "convert " + d.file("f.npy") + " " + d.file("b.obj") + " --mesh");
+    EXPECT_EQ(r.code, 2) << r.err;
+    r = run(d, "convert " + d.file("f.npy") + " " + d.file("p.npy") + " --body-model procedural");
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("--body-model: applies to --mesh only"), std::string::npos) << r.err;
+}
+
 TEST(Cli, ConvertRoundTrip) {
     temp_dir d;
     auto f = input_features(80);

@@ -65,3 +65,24 @@ TEST(RenderErrors, CliReportsBadInputOnOneLine) {
     EXPECT_EQ(rc, 1);
     EXPECT_NE(log.find("--still 99: the clip has frames 0..5"), std::string::npos) << log;
 }
+
+TEST_F(Render, CliDrawsBodiesAndRefusesBodyOptionsWithoutThem) {
+    const std::string npz = out_dir() + "/body.npz", png = out_dir() + "/body.png", skel = out_dir() + "/body-skel.png";
+    write_results(npz, small_results(12, 2, 4));
+    int rc = 0;
+    std::string log = run_cli(npz + " --still 8 --width 160 --height 90 --body mesh --body-model procedural --body-reps all --out " + png, rc);
+    ASSERT_EQ(rc, 0) << log;
+    EXPECT_NE(log.find("render: body: procedural"), std::string::npos) << log;
+    log = run_cli(npz + " --still 8 --width 160 --height 90 --out " + skel, rc);
+    ASSERT_EQ(rc, 0) << log;
+    EXPECT_GT(cv::norm(cv::imread(png), cv::imread(skel), cv::NORM_L1), 1000.0);
+    log = run_cli(npz + " --still 8 --body-alpha 0.5 --out " + png, rc);
+    EXPECT_EQ(rc, 2) << log;
+    EXPECT_NE(log.find("--body-alpha: draws bodies"), std::string::npos) << log;
+    log = run_cli(npz + " --still 8 --body skin --out " + png, rc);
+    EXPECT_EQ(rc, 2) << log;
+    log = run_cli(npz + " --still 8 --body mesh --body-model /nonexistent/body.glb --out " + png, rc);
+    EXPECT_EQ(rc, 1) << log;
+    EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;
+    EXPECT_NE(log.find("/nonexistent/body.glb: no such file"), std::string::npos) << log;
+}
