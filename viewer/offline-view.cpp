@@ -1,5 +1,6 @@
 #include "viewer/offline-view.h"
 
+#include "engine/body/rig-loader.h"
 #include "engine/core/error.h"
 #include "render/frame-writer.h"
 #include "render/render-job.h"
@@ -57,11 +58,17 @@ offline_result render_offline(const viewer_state & in, const std::string & out_d
 
     render::egl_context ctx = render::egl_context::create(opt.egl);
     render::renderer r(ctx.caps(), render::egl_context::loader(), {.width = opt.width, .height = opt.height, .msaa = opt.msaa});
+    render::body_mesh_handle body;
+    if (s.layers.body != render::body_mode::skeleton) {
+        std::string note;
+        if (!s.layers.body_rig) s.layers.body_rig = std::make_shared<const body::body_rig>(body::open_body_rig("", "", note));
+        body = r.upload_body_mesh(render::body_mesh_of(*s.layers.body_rig));
+    }
     if (opt.still) {
         res.still = (dir / "still.png").string();
         frame_writer w(frame_output{frame_output::kind::png_file, res.still, 0, 0}, opt.width, opt.height);
         frame_writer * const still[] = {&w};
-        render::draw_to_writers(r, view_scene(s, c, opt.width, opt.height), still);
+        render::draw_to_writers(r, view_scene(s, c, opt.width, opt.height, body), still);
         w.finish();
     }
     if (!seq.empty()) {
@@ -69,7 +76,7 @@ offline_result render_offline(const viewer_state & in, const std::string & out_d
         for (auto & w : seq) ws.push_back(w.get());
         auto scene_at = [&](int f) {
             s.timeline.frame = f;
-            return view_scene(s, c, opt.width, opt.height);
+            return view_scene(s, c, opt.width, opt.height, body);
         };
         render::render_frames(r, c.frames, scene_at, ws, opt.on_frame);
         res.frames = c.frames;

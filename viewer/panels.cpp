@@ -131,6 +131,16 @@ void layers_panel(viewer_state & s) {
     ImGui::SameLine();
     ImGui::Checkbox("text", &l.text);
     ImGui::SliderInt("ghosts", &l.ghosts, 0, 20);
+    const char * bodies[] = {"skeleton", "mesh", "both"};
+    int b = int(l.body);
+    if (ImGui::Combo("body", &b, bodies, 3)) l.body = render::body_mode(b);
+    if (l.body != render::body_mode::skeleton) {
+        float a = l.body_alpha < 0 ? (l.body == render::body_mode::both ? 0.45f : 1.0f) : l.body_alpha;
+        if (ImGui::SliderFloat("body opacity", &a, 0.05f, 1, "%.2f")) l.body_alpha = a;
+        ImGui::Checkbox("a body per repetition", &l.body_all_reps);
+        help_marker("The default body is BCN_Epileptic.X of Debian's assimp-testmodels, else the procedural body\n"
+                    "(docs/bodies.md); posed from the joints, skinned on the GPU.");
+    }
 }
 
 void camera_panel(viewer_state & s, panel_actions & out) {

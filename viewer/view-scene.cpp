@@ -45,11 +45,16 @@ render::scene_options scene_options_of(const viewer_state & s, int width, int he
     o.trails = l.trails;
     o.ghosts = std::max(l.ghosts, 0);
     o.text = l.text;
+    o.body.mode = l.body;
+    o.body.alpha = l.body_alpha;
+    o.body.all_reps = l.body_all_reps;
     return o;
 }
 
-render::scene view_scene(const viewer_state & s, const render::clip & c, int width, int height) {
-    const render::scene_options o = scene_options_of(s, width, height);
+render::scene view_scene(const viewer_state & s, const render::clip & c, int width, int height, render::body_mesh_handle body) {
+    render::scene_options o = scene_options_of(s, width, height);
+    o.body.rig = s.layers.body_rig;
+    o.body.mesh = body;
     const int frame = std::clamp(s.timeline.frame, 0, std::max(c.frames - 1, 0));
     render::scene sc = render::frame_scene(c, o, frame);
     // The viewer's camera once it is framed; before that build-scene's (the same three-quarter view).

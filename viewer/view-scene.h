@@ -20,7 +20,8 @@ namespace mdmp::viewer {
 render::scene_options scene_options_of(const viewer_state & s, int width, int height);
 
 // frame_scene at the timeline frame (clamped) with the viewer's camera and floor layer.
-render::scene view_scene(const viewer_state & s, const render::clip & c, int width, int height);
+// `body`: the layers' body_rig as uploaded to the renderer that draws the scene (none: skeletons only).
+render::scene view_scene(const viewer_state & s, const render::clip & c, int width, int height, render::body_mesh_handle body = {});
 
 // The results with pred_xyz replaced by step k's x̂0 (steps_x0_xyz[k], k clamped to 0..steps-1);
 // the results themselves when they hold no steps.

@@ -1,6 +1,7 @@
 // The windowed viewer's frame loop (see viewer-app.h).
 #include "viewer/viewer-app.h"
 
+#include "engine/body/rig-loader.h"
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "engine/motion/skeleton.h"
@@ -374,15 +375,28 @@ void viewer_app::mark_joints(render::scene & sc) const {
         sc.spheres.push_back({pose[size_t(s_.inspect.hovered)], 0.06f, {1.0f, 0.9f, 0.4f, 0.4f}});
 }
 
+// The default body, loaded when a body is first shown and uploaded once to each renderer.
+render::body_mesh_handle viewer_app::body_mesh_for(render::renderer & r) {
+    if (s_.layers.body == render::body_mode::skeleton) return {};
+    if (!s_.layers.body_rig) {
+        std::string note;
+        s_.layers.body_rig = std::make_shared<const body::body_rig>(body::open_body_rig("", "", note));
+        if (!note.empty()) s_.status = "body: " + note;
+    }
+    auto & up = body_meshes_[&r];
+    if (up.first != s_.layers.body_rig.get()) up = {s_.layers.body_rig.get(), r.upload_body_mesh(render::body_mesh_of(*s_.layers.body_rig))};
+    return up.second;
+}
+
 void viewer_app::draw_view() {
     gl_.Viewport(0, 0, fb_w_, fb_h_);
     gl_.ClearColor(0.95f, 0.95f, 0.96f, 1);
     gl_.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     if (!clip_) return;
     try {
-        render::scene sc = view_scene(s_, *clip_, view_.width, view_.height);
-        mark_joints(sc);
         render::renderer & r = s_.predict.running && r_predicting_ ? *r_predicting_ : *r_;
+        render::scene sc = view_scene(s_, *clip_, view_.width, view_.height, body_mesh_for(r));
+        mark_joints(sc);
         r.draw(sc, {.framebuffer = 0, .x = view_.x, .y = view_.y, .width = view_.width, .height = view_.height});
     } catch (const std::exception & e) {
         s_.status = e.what();

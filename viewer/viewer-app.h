@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -93,6 +94,8 @@ private:
     render::gl_api gl_;
     std::unique_ptr<render::renderer> r_;
     std::unique_ptr<render::renderer> r_predicting_; // software renderer: MSAA 1 while the engine shares the cores
+    std::map<const render::renderer *, std::pair<const body::body_rig *, render::body_mesh_handle>> body_meshes_; // uploaded bodies
+    render::body_mesh_handle body_mesh_for(render::renderer & r);
     predict_session session_;
     video_export video_;
     std::optional<script_runner> script_;

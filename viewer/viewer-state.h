@@ -42,6 +42,10 @@ struct layer_state {
     int ghosts = 0;
     bool floor = true;
     bool text = true;                     // overlays in the 3D view
+    render::body_mode body = render::body_mode::skeleton; // tracks as skeletons, body meshes or both
+    float body_alpha = -1;                // -1: auto (render/body-scene.h)
+    bool body_all_reps = false;           // a faint body for every repetition
+    std::shared_ptr<const body::body_rig> body_rig; // loaded when a body is first shown (the default body)
 };
 
 enum class camera_preset { front, side, top, three_quarter };

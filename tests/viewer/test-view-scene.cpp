@@ -1,3 +1,4 @@
+#include "engine/body/procedural-body.h"
 #include "viewer/view-scene.h"
 
 #include "engine/core/error.h"
@@ -86,6 +87,22 @@ TEST(ViewScene, LayersChangeWhatIsDrawn) {
     EXPECT_TRUE(bare.segments.empty());
     s.layers.zones = render::zone_stat::none;
     EXPECT_TRUE(view_scene(s, c, 320, 240).spheres.empty());
+}
+
+TEST(ViewScene, BodyLayerDrawsBodiesWithTheRenderersHandle) {
+    viewer_state s = state_with(demo());
+    const render::clip c = render::prepare_clip(results_to_show(s), "demo", scene_options_of(s, 320, 240));
+    s.timeline.frame = 40;
+    s.layers.body = render::body_mode::mesh;
+    s.layers.body_rig = std::make_shared<const body::body_rig>(body::procedural_body());
+    EXPECT_TRUE(view_scene(s, c, 320, 240).bodies.empty()); // not uploaded: skeletons only
+    const render::scene m = view_scene(s, c, 320, 240, {3});
+    ASSERT_FALSE(m.bodies.empty());
+    EXPECT_EQ(m.bodies[0].mesh.id, 3u);
+    EXPECT_EQ(m.bodies[0].color[3], 1.0f);
+    s.layers.body = render::body_mode::both;
+    s.layers.body_alpha = 0.3f;
+    EXPECT_FLOAT_EQ(view_scene(s, c, 320, 240, {3}).bodies[0].color[3], 0.3f);
 }
 
 TEST(ViewScene, OneRepetitionIsHighlighted) {
