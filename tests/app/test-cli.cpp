@@ -271,7 +271,7 @@ TEST(Cli, UsageErrorsExitWithTwo) {
         {"predict x.npy --guidance 2.5x", "--guidance: '2.5x' is not a number"},
         {"predict", "give the input once"},
         {"convert a.npy b.npy --to mesh", "--to: 'mesh' is not one of positions, features, bvh"},
-        {"convert a.npy", "missing IN.{bvh,npy,npz} OUT.{npy,bvh}"},
+        {"convert a.npy", "missing IN.{bvh,npy,npz} OUT.{npy,bvh,glb}"},
         {"convert a.npy b.png", "does not match --to positions"},
         {"sample --quiet=1", "--quiet: takes no value"},
     };
