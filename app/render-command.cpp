@@ -18,10 +18,22 @@ const option_table & render_script_options();
 
 namespace {
 
+// The first argument that is neither an option nor an option's value (--bone-map MAP.json, --calibration
+// Z.json) names a script when it ends in .json.
 bool is_script(int argc, char ** argv) {
+    auto takes_value = [](const std::string & name) {
+        for (const option_table * t : {&render_job_options(), &render_script_options()})
+            for (const option_spec & o : t->options)
+                if (name == o.name) return o.type != option_type::flag;
+        return false;
+    };
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a.size() > 5 && a.compare(a.size() - 5, 5, ".json") == 0 && a[0] != '-') return true;
+        if (a.rfind("--", 0) == 0) {
+            if (a.find('=') == std::string::npos && takes_value(a.substr(2))) ++i;
+            continue;
+        }
+        return a.size() > 5 && a.compare(a.size() - 5, 5, ".json") == 0;
     }
     return false;
 }

@@ -40,6 +40,8 @@ foreach(f ${MDMP_BONE_MAP_FILES})
   string(APPEND BONE_MAPS_CPP "R\"mdmpmap(${content})mdmpmap\",\n")
 endforeach()
 list(LENGTH MDMP_BONE_MAP_FILES n_bone_maps)
+# Editing a map re-runs the configure step, which regenerates the embedded maps.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MDMP_BONE_MAP_FILES})
 string(APPEND BONE_MAPS_CPP "};\nextern const int builtin_bone_maps_count = ${n_bone_maps};\n}\n")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp.in "${BONE_MAPS_CPP}")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp COPYONLY)

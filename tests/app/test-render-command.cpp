@@ -3,6 +3,7 @@
 #include "tests/render/render-test-util.h"
 
 #include <algorithm>
+#include <fstream>
 #include <opencv2/videoio.hpp>
 
 using namespace mdmp;
@@ -81,6 +82,12 @@ TEST_F(Render, CliDrawsBodiesAndRefusesBodyOptionsWithoutThem) {
     EXPECT_NE(log.find("--body-alpha: draws bodies"), std::string::npos) << log;
     log = run_cli(npz + " --still 8 --body skin --out " + png, rc);
     EXPECT_EQ(rc, 2) << log;
+    // A bone map is a .json that is not a script.
+    const std::string map = out_dir() + "/bad-map.json";
+    std::ofstream(map) << "{\"bones\": {}}";
+    log = run_cli(npz + " --still 8 --body mesh --bone-map " + map + " --out " + png, rc);
+    EXPECT_EQ(rc, 1) << log;
+    EXPECT_NE(log.find(map + ": bones: no bone for 'pelvis'"), std::string::npos) << log;
     log = run_cli(npz + " --still 8 --body mesh --body-model /nonexistent/body.glb --out " + png, rc);
     EXPECT_EQ(rc, 1) << log;
     EXPECT_EQ(std::count(log.begin(), log.end(), '\n'), 1) << log;

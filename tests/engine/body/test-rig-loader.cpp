@@ -39,7 +39,8 @@ TEST(RigLoader, LoadsTheDefaultBodyWithItsBoneMap) {
     EXPECT_EQ(follows("B_Hip_Left"), skeleton::l_hip);
     EXPECT_EQ(follows("B_Finger2_Left"), skeleton::l_wrist);
     EXPECT_EQ(follows("B_Jaw"), skeleton::head);
-    EXPECT_EQ(follows("B_Spine4"), skeleton::spine3);
+    EXPECT_EQ(follows("B_Spine4"), skeleton::neck);
+    EXPECT_EQ(follows("B_Root_Neck_H"), skeleton::neck);
     EXPECT_EQ(follows("B_Root_Pelvis_L"), skeleton::pelvis);
     // The rig's left is +X, its front +Z: the left hip at +X, the toes in front of the ankles.
     EXPECT_GT(r.rest_joints[skeleton::l_hip][0], 0.05f);
