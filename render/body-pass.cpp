@@ -9,16 +9,27 @@
 
 namespace mdmp::render {
 
-body_pass::body_pass(const gl_api & gl, bool gles) : gl_(gl) {
-    prog_ = make_program(gl_, gles, "skinned.vert", "mesh.frag", {"a_position", "a_normal", "a_joints", "a_weights"});
+body_pass::program body_pass::make(bool gles, bool translucent) {
+    program p;
+    p.prog = make_program(gl_, gles, "skinned.vert", "mesh.frag", {"a_position", "a_normal", "a_joints", "a_weights"},
+                          translucent ? "#define MDMP_TRANSLUCENT\n" : "");
     auto uniform = [&](const char * name, const char * file) {
-        const GLint l = gl_.GetUniformLocation(prog_.id(), name);
+        const GLint l = gl_.GetUniformLocation(p.prog.id(), name);
         if (l < 0) fail("shaders/%s: uniform %s is missing", file, name);
         return l;
     };
-    u_ = {uniform("u_view_proj", "skinned.vert"), uniform("u_palette", "skinned.vert"), uniform("u_color", "skinned.vert"),
-          uniform("u_eye", "mesh.frag"),          uniform("u_light_dir", "mesh.frag"), uniform("u_translucent", "mesh.frag"),
-          uniform("u_oit", "mesh.frag")};
+    p.view_proj = uniform("u_view_proj", "skinned.vert");
+    p.palette = uniform("u_palette", "skinned.vert");
+    p.color = uniform("u_color", "skinned.vert");
+    p.eye = uniform("u_eye", "mesh.frag");
+    p.light_dir = uniform("u_light_dir", "mesh.frag");
+    if (translucent) p.oit = uniform("u_oit", "mesh.frag");
+    return p;
+}
+
+body_pass::body_pass(const gl_api & gl, bool gles) : gl_(gl) {
+    opaque_ = make(gles, false);
+    translucent_ = make(gles, true);
 }
 
 body_mesh_handle body_pass::upload(const body_mesh_data & d) {
@@ -91,40 +102,39 @@ void body_pass::translucent_points(const scene & s, std::vector<vec3> & out) {
             for (int k = 0; k < 8; ++k) out.push_back({k & 1 ? b.hi[0] : b.lo[0], k & 2 ? b.hi[1] : b.lo[1], k & 4 ? b.hi[2] : b.lo[2]});
 }
 
-void body_pass::uniforms(const frame & f, bool translucent, bool oit) {
-    gl_.UseProgram(prog_.id());
-    gl_.UniformMatrix4fv(u_.view_proj, 1, GL_FALSE, f.view_proj);
-    gl_.Uniform3fv(u_.eye, 1, f.eye.data());
-    gl_.Uniform3fv(u_.light_dir, 1, f.light_dir.data());
-    gl_.Uniform1f(u_.translucent, translucent ? 1.0f : 0.0f);
-    gl_.Uniform1f(u_.oit, oit ? 1.0f : 0.0f);
+void body_pass::use(const program & p, const frame & f) {
+    gl_.UseProgram(p.prog.id());
+    gl_.UniformMatrix4fv(p.view_proj, 1, GL_FALSE, f.view_proj);
+    gl_.Uniform3fv(p.eye, 1, f.eye.data());
+    gl_.Uniform3fv(p.light_dir, 1, f.light_dir.data());
 }
 
-void body_pass::draw(const body_draw & b) {
+void body_pass::draw(const program & p, const body_draw & b) {
     const mesh & m = meshes_[b.mesh.id - 1];
     scratch_.clear();
     for (const auto & row : b.palette) scratch_.insert(scratch_.end(), row.begin(), row.end());
-    gl_.Uniform4fv(u_.palette, GLsizei(b.palette.size() * 3), scratch_.data());
-    gl_.Uniform4fv(u_.color, 1, b.color.data());
+    gl_.Uniform4fv(p.palette, GLsizei(b.palette.size() * 3), scratch_.data());
+    gl_.Uniform4fv(p.color, 1, b.color.data());
     gl_.BindVertexArray(m.vao.id());
     gl_.DrawElementsInstanced(GL_TRIANGLES, m.n_indices, GL_UNSIGNED_INT, nullptr, 1);
 }
 
 void body_pass::draw_opaque(const scene & s, const frame & f) {
-    uniforms(f, false, false);
+    use(opaque_, f);
     // Back faces culled: bodies are closed surfaces seen from outside, and on a software renderer the
     // triangles are the cost (the renderer's state guard restores the culling).
     gl_.Enable(GL_CULL_FACE);
     gl_.CullFace(GL_BACK);
     for (const body_draw & b : s.bodies)
-        if (b.color[3] >= 1.0f) draw(b);
+        if (b.color[3] >= 1.0f) draw(opaque_, b);
     gl_.Disable(GL_CULL_FACE);
 }
 
 void body_pass::draw_translucent(const scene & s, const frame & f, bool oit) {
-    uniforms(f, true, oit);
+    use(translucent_, f);
+    gl_.Uniform1f(translucent_.oit, oit ? 1.0f : 0.0f);
     for (const body_draw & b : s.bodies)
-        if (b.color[3] < 1.0f) draw(b);
+        if (b.color[3] < 1.0f) draw(translucent_, b);
 }
 
 body_mesh_handle renderer::upload_body_mesh(const body_mesh_data & m) {

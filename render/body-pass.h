@@ -38,14 +38,17 @@ private:
         gl_buffer vertices, joints, indices;
         GLsizei n_indices = 0;
     };
-    void uniforms(const frame & f, bool translucent, bool oit);
-    void draw(const body_draw & b);
+    // The opaque and the translucent variant of mesh.frag (shaders/mesh.frag: MDMP_TRANSLUCENT).
+    struct program {
+        gl_program prog;
+        GLint view_proj = -1, palette = -1, color = -1, eye = -1, light_dir = -1, oit = -1;
+    };
+    program make(bool gles, bool translucent);
+    void use(const program & p, const frame & f);
+    void draw(const program & p, const body_draw & b);
 
     const gl_api & gl_;
-    gl_program prog_;
-    struct {
-        GLint view_proj, palette, color, eye, light_dir, translucent, oit;
-    } u_{};
+    program opaque_, translucent_;
     std::vector<mesh> meshes_;
     std::vector<float> scratch_;
 };

@@ -21,7 +21,7 @@ namespace mdmp::render {
 namespace {
 
 constexpr int max_msaa = 16;
-constexpr int auto_msaa = 4, auto_msaa_software_sequence = 2;
+constexpr int auto_msaa = 4, auto_msaa_software_sequence = 1;
 
 bool ends_with(const std::string & s, const char * suffix) {
     const std::string x = suffix;
@@ -43,9 +43,13 @@ option_table make_table() {
         {.name = "strip", .type = t::integer, .min = 1, .max = 1000, .value_name = "N", .help = "N keyframes in one PNG (--out FILE.png, default RESULTS_strip.png)"},
         {.name = "width", .type = t::integer, .default_text = "1280", .min = min_image_size, .max = max_image_size, .value_name = "W", .help = "image width, pixels"},
         {.name = "height", .type = t::integer, .default_text = "720", .min = min_image_size, .max = max_image_size, .value_name = "H", .help = "image height, pixels"},
+        {.name = "video-preset", .type = t::choice, .default_text = "ultrafast", .choices = "ultrafast|superfast|veryfast|faster|fast|medium|slow",
+         .help = "x264's speed against file size: ultrafast encodes fastest, medium makes files about half as large"},
         {.name = "fps", .type = t::number, .min = 0, .min_exclusive = true, .value_name = "F", .help = "video frame rate", .default_help = "the results' rate"},
         {.name = "msaa", .type = t::string, .default_text = "auto", .value_name = "auto|N",
-         .help = "samples per pixel (0, 1, 2, 4, 8, 16); auto: 4, but 2 for sequences and videos on a software renderer"},
+         .help = "samples per pixel (0, 1, 2, 4, 8, 16); auto: 4, but 1 + FXAA for sequences and videos on a software renderer"},
+        {.name = "fxaa", .type = t::choice, .choices = "auto|on|off", .help = "post-process antialiasing of edges (FXAA), cheap on a software renderer",
+         .default_help = "auto: with the auto MSAA's choice"},
         {.name = "camera", .type = t::string, .default_text = "three-quarter", .value_name = "front|side|top|three-quarter|follow|orbit", .help = "camera"},
         {.name = "zones", .type = t::string, .default_text = "mode_divergence", .value_name = "mode_divergence|denoising|predicted_variance|none",
          .help = "the uncertainty drawn as presence zones"},
@@ -100,6 +104,7 @@ render_job job_from_options(const option_values & v) {
             fail_usage("--msaa: '%s' is not auto, 0, 1, 2, 4, 8 or 16", msaa.c_str());
         j.msaa = int(*n);
     }
+    if (v.given("fxaa")) j.fxaa = v.text("fxaa") == "on" ? 1 : v.text("fxaa") == "off" ? 0 : -1;
     scene_options & so = j.scene;
     so.width = j.width;
     so.height = j.height;
@@ -140,6 +145,7 @@ render_job job_from_options(const option_values & v) {
 
     const std::string out = v.text("out");
     j.video = v.text("video");
+    j.video_preset = v.text("video-preset");
     if (v.given("still")) j.still = int(v.integer("still"));
     if (v.given("strip")) j.strip = int(v.integer("strip"));
     if (out.empty() && j.video.empty() && j.still < 0 && j.strip <= 0)
@@ -158,11 +164,16 @@ render_job job_from_options(const option_values & v) {
 }
 
 void draw_to_writers(renderer & r, const scene & s, std::span<frame_writer * const> writers) {
-    std::vector<uint8_t> rgba;
+    std::vector<uint8_t> rgba = writers.empty() ? std::vector<uint8_t>{} : writers.back()->take_buffer();
     r.draw(s);
     r.read_rgba(rgba);
     for (size_t k = 0; k < writers.size(); ++k) {
-        std::vector<uint8_t> copy = k + 1 < writers.size() ? rgba : std::move(rgba);
+        if (k + 1 == writers.size()) {
+            writers[k]->submit(std::move(rgba));
+            break;
+        }
+        std::vector<uint8_t> copy = writers[k]->take_buffer();
+        copy.assign(rgba.begin(), rgba.end());
         writers[k]->submit(std::move(copy));
     }
 }
@@ -208,26 +219,31 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     if (!job.png_dir.empty())
         writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::png_sequence, job.png_dir, 0, 0, png_workers}, job.width, job.height));
     if (!job.video.empty())
-        writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::video, job.video, sum.video_fps, 0}, job.width, job.height));
+        writers.push_back(std::make_unique<frame_writer>(frame_output{.what = frame_output::kind::video, .path = job.video, .fps = sum.video_fps, .video_preset = job.video_preset},
+                                                         job.width, job.height));
 
     egl_context ctx = egl_context::create(job.egl);
-    // On a software renderer (llvmpipe) the fill cost grows about linearly with the samples, so sequences and
-    // videos get 2 (most of the smoothing of 4); single images, and hardware GPUs, keep 4.
+    // On a software renderer (llvmpipe) the fill cost of MSAA grows faster than the samples (2 samples cost
+    // about 3x one), so sequences and videos get 1 sample and FXAA (about 10 % of a frame); single images,
+    // and hardware GPUs, keep 4.
     renderer_options ro;
     ro.width = job.width;
     ro.height = job.height;
     ro.msaa = job.msaa;
     render_setup setup;
+    bool cheap = false;
     if (job.msaa < 0) {
-        const bool cheap = ctx.info().software && !writers.empty();
+        cheap = ctx.info().software && !writers.empty();
         ro.msaa = cheap ? auto_msaa_software_sequence : auto_msaa;
         setup.msaa_why = cheap ? " (auto: software renderer, many frames; --msaa 4 for smoother edges)" : " (auto)";
     }
+    ro.fxaa = job.fxaa < 0 ? cheap : job.fxaa == 1;
     renderer rr(ctx.caps(), egl_context::loader(), ro);
     setup.context = ctx.describe();
     setup.width = job.width;
     setup.height = job.height;
     setup.msaa = std::min(std::max(ro.msaa, 1), ctx.info().max_samples);
+    setup.fxaa = ro.fxaa;
     setup.transparency = rr.transparency();
     render_job with_body;
     if (rig) {
@@ -255,7 +271,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jr.scene, f); }, sinks, cb.on_frame);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
-    if (!job.video.empty()) sum.codec = writers.back()->codec();
+    if (!job.video.empty()) sum.codec = writers.back()->codec(), sum.video_backend = writers.back()->video_backend();
     return sum;
 }
 

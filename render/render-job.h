@@ -24,10 +24,12 @@ struct render_job {
     std::string input;            // the results file (.npz)
     scene_options scene;          // layers, zones, camera; its width and height follow the job's
     int width = 1280, height = 720;
-    int msaa = -1;                // samples per pixel; -1: auto (4, or 2 for many frames on a software renderer)
+    int msaa = -1;                // samples per pixel; -1: auto (4, or 1 + FXAA for many frames on a software renderer)
+    int fxaa = -1;                // post-process antialiasing: 1 on, 0 off, -1 auto (with the auto MSAA's choice)
     float fps = 0;                // video frame rate; 0: the results' rate
     std::string png_dir;          // a PNG sequence DIR/frame_00000.png ... ("": none)
     std::string video;            // an MP4 ("": none)
+    std::string video_preset = "ultrafast"; // x264's (render/video-encoder.h)
     int still = -1;               // this frame as one PNG (-1: none)
     int strip = 0;                // this many keyframes in one PNG (0: none)
     std::string image;            // the PNG of the still or the strip
@@ -49,6 +51,7 @@ struct render_setup {             // known once the GL context exists, before th
     std::string context;          // egl_context::describe()
     int width = 0, height = 0;
     int msaa = 0;                 // the samples used (clamped to the context's maximum)
+    bool fxaa = false;            // FXAA after the composite
     std::string msaa_why;         // " (auto)", " (auto: software renderer, ...)" or ""
     std::string transparency;     // renderer::transparency()
     std::string body;             // the body drawn ("": skeletons only), and a note when the default fell back
@@ -61,6 +64,7 @@ struct render_summary {
     double seconds = 0;           // their render time
     float video_fps = 0;
     std::string codec;            // the video's ("avc1" or "mp4v")
+    std::string video_backend;    // video_encoder::backend()
 };
 
 struct render_callbacks {

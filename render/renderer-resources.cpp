@@ -110,10 +110,13 @@ void renderer::make_programs(bool gles) {
         if (l < 0) fail("shaders/%s: uniform %s is missing (declared in the interface, unused by the GLSL?)", prog, name);
         return l;
     };
-    mesh_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"});
-    mesh_u_ = {uniform(mesh_prog_, "u_view_proj", "mesh.vert"), uniform(mesh_prog_, "u_eye", "mesh.frag"),
-               uniform(mesh_prog_, "u_light_dir", "mesh.frag"), uniform(mesh_prog_, "u_translucent", "mesh.frag"),
-               uniform(mesh_prog_, "u_oit", "mesh.frag")};
+    const std::initializer_list<const char *> mesh_attribs = {"a_position", "a_normal", "a_origin", "a_axis_x", "a_axis_y", "a_axis_z", "a_color"};
+    mesh_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", mesh_attribs);
+    mesh_u_ = {uniform(mesh_prog_, "u_view_proj", "mesh.vert"), uniform(mesh_prog_, "u_eye", "mesh.frag"), uniform(mesh_prog_, "u_light_dir", "mesh.frag")};
+    mesh_translucent_prog_ = make_program(gl_, gles, "mesh.vert", "mesh.frag", mesh_attribs, "#define MDMP_TRANSLUCENT\n");
+    const gl_program & mt = mesh_translucent_prog_;
+    mesh_translucent_u_ = {uniform(mt, "u_view_proj", "mesh.vert"), uniform(mt, "u_eye", "mesh.frag"), uniform(mt, "u_light_dir", "mesh.frag"),
+                           uniform(mt, "u_oit", "mesh.frag")};
     floor_prog_ = make_program(gl_, gles, "floor.vert", "floor.frag", {"a_position"});
     floor_u_ = {uniform(floor_prog_, "u_view_proj", "floor.vert"), uniform(floor_prog_, "u_floor", "floor.vert"),
                 uniform(floor_prog_, "u_cell", "floor.frag"),      uniform(floor_prog_, "u_color_a", "floor.frag"),
@@ -127,6 +130,11 @@ void renderer::make_programs(bool gles) {
     composite_prog_ = make_program(gl_, gles, "background.vert", "oit-composite.frag", {});
     composite_accum_ = uniform(composite_prog_, "u_accum", "oit-composite.frag");
     composite_reveal_ = uniform(composite_prog_, "u_reveal", "oit-composite.frag");
+    if (opt_.fxaa) {
+        fxaa_prog_ = make_program(gl_, gles, "background.vert", "fxaa.frag", {});
+        fxaa_frame_ = uniform(fxaa_prog_, "u_frame", "fxaa.frag");
+        fxaa_texel_ = uniform(fxaa_prog_, "u_texel", "fxaa.frag");
+    }
 }
 
 void renderer::resize(int width, int height) {
@@ -166,12 +174,35 @@ void renderer::make_targets(int width, int height) {
         gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t_.color_resolve.id());
         if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the resolve framebuffer is incomplete");
     }
+    if (opt_.fxaa) make_fxaa_targets();
     check_gl(gl_, "creating the framebuffers");
     std::string why;
     if (oit_ && !make_oit_targets(why)) { // kept from here on: a later resize does not bring OIT back
         oit_ = oit_one_pass_ = false;
         set_transparency(why);
     }
+}
+
+// FXAA reads the composited frame as a (linearly filtered) texture and writes the final frame.
+void renderer::make_fxaa_targets() {
+    t_.color_tex = make_texture(gl_);
+    gl_.BindTexture(GL_TEXTURE_2D, t_.color_tex.id());
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    gl_.TexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    gl_.TexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, t_.width, t_.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, nullptr);
+    gl_.BindTexture(GL_TEXTURE_2D, 0);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, composited_fbo());
+    gl_.FramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, t_.color_tex.id(), 0);
+    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the framebuffer FXAA reads is incomplete");
+    t_.fbo_post = make_framebuffer(gl_);
+    t_.color_post = make_renderbuffer(gl_);
+    gl_.BindRenderbuffer(GL_RENDERBUFFER, t_.color_post.id());
+    gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, 0, GL_RGBA8, t_.width, t_.height);
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_post.id());
+    gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, t_.color_post.id());
+    if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) fail("the framebuffer FXAA writes is incomplete");
 }
 
 bool renderer::make_oit_targets(std::string & why) {
