@@ -18,10 +18,22 @@ const option_table & render_script_options();
 
 namespace {
 
+// The first argument that is neither an option nor an option's value (--bone-map MAP.json, --calibration
+// Z.json) names a script when it ends in .json.
 bool is_script(int argc, char ** argv) {
+    auto takes_value = [](const std::string & name) {
+        for (const option_table * t : {&render_job_options(), &render_script_options()})
+            for (const option_spec & o : t->options)
+                if (name == o.name) return o.type != option_type::flag;
+        return false;
+    };
     for (int i = 2; i < argc; ++i) {
         const std::string a = argv[i];
-        if (a.size() > 5 && a.compare(a.size() - 5, 5, ".json") == 0 && a[0] != '-') return true;
+        if (a.rfind("--", 0) == 0) {
+            if (a.find('=') == std::string::npos && takes_value(a.substr(2))) ++i;
+            continue;
+        }
+        return a.size() > 5 && a.compare(a.size() - 5, 5, ".json") == 0;
     }
     return false;
 }
@@ -141,6 +153,7 @@ int cmd_render(int argc, char ** argv) {
         std::fprintf(stderr, "render: %s, %dx%d, MSAA %d%s%s\n", s.context.c_str(), s.width, s.height, s.msaa, s.fxaa ? " + FXAA" : "",
                      s.msaa_why.c_str());
         std::fprintf(stderr, "render: zones: %s\n", s.transparency.c_str());
+        if (!s.body.empty()) std::fprintf(stderr, "render: body: %s\n", s.body.c_str());
     };
     cb.on_frame = [&](int done, int total) { bar.show(done, total, format("%d/%d", done, total)); };
     const render_summary r = run_render_job(job, cb);
