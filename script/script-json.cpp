@@ -525,7 +525,10 @@ std::vector<batch_item> read_script_file(const std::string & path, double scale)
     if (!f) throw mdmp::error(path + ": cannot open the script");
     std::stringstream ss;
     ss << f.rdbuf();
-    const std::string text = ss.str();
+    return read_script_text(ss.str(), path, scale);
+}
+
+std::vector<batch_item> read_script_text(const std::string & text, const std::string & path, double scale) {
     json j;
     try {
         j = json::parse(text);

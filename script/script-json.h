@@ -23,6 +23,8 @@ inline constexpr long long max_output_frames = 200000; // about 2.8 hours at 20 
 // mdmp::error with one line per error.
 // `scale` multiplies every size in pixels (previews, tests): 0.5 renders a 1920x1080 script at 960x540.
 std::vector<batch_item> read_script_file(const std::string & path, double scale = 1);
+// The same from the script's text; `path` names it in errors and its folder is the inputs' base.
+std::vector<batch_item> read_script_text(const std::string & text, const std::string & path, double scale = 1);
 std::vector<batch_item> read_script_json(const nlohmann::json & j, const std::string & file, const std::string & folder, double scale = 1);
 
 // One script from its JSON (after any batch substitution). Throws mdmp::error, one line per error.

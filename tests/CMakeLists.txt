@@ -6,6 +6,7 @@ add_executable(mdmp_tests
   engine/core/test-atomic-file.cpp
   engine/core/test-option-table.cpp
   engine/core/test-sha256.cpp
+  engine/core/test-size-limits.cpp
   engine/core/test-thread-pool.cpp
   engine/formats/test-npy.cpp
   engine/formats/test-npz.cpp

@@ -2,10 +2,10 @@
 
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
+#include "engine/core/size-limits.h"
 
 #include <cstring>
 #include <fstream>
-#include <regex>
 
 namespace mdmp {
 
@@ -51,8 +51,32 @@ static size_t element_size(const std::string & descr, const std::string & where)
     if (d == "f8" || d == "i8" || d == "u8") return 8;
     if (d == "f2" || d == "i2" || d == "u2") return 2;
     if (d == "b1" || d == "u1" || d == "i1") return 1;
-    if (d.size() > 1 && d[0] == 'U') return 4 * size_t(std::stoul(d.substr(1)));
+    if (d.size() > 1 && d[0] == 'U') {
+        const std::string n = d.substr(1);
+        if (n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoul(n) == 0)
+            fail("%s: unsupported dtype '%s' (a string length of 1 to 999999 characters)", where.c_str(), descr.c_str());
+        return 4 * size_t(std::stoul(n));
+    }
     fail("%s: unsupported dtype '%s'", where.c_str(), descr.c_str());
+}
+
+// "(3, 4)", "(5,)", "()": the dimensions, each checked for overflow.
+static std::vector<int64_t> parse_shape(const std::string & text, const std::string & where) {
+    std::vector<int64_t> shape;
+    for (size_t i = 0; i < text.size();) {
+        if (text[i] < '0' || text[i] > '9') {
+            if (text[i] == '-') fail("%s: shape %s has a negative dimension", where.c_str(), text.c_str());
+            ++i;
+            continue;
+        }
+        int64_t d = 0;
+        for (; i < text.size() && text[i] >= '0' && text[i] <= '9'; ++i)
+            if (__builtin_mul_overflow(d, 10, &d) || __builtin_add_overflow(d, text[i] - '0', &d))
+                fail("%s: shape %s has a dimension too large", where.c_str(), text.c_str());
+        shape.push_back(d);
+        if (int(shape.size()) > limits::max_dims) fail("%s: shape %s has more than %d dimensions", where.c_str(), text.c_str(), limits::max_dims);
+    }
+    return shape;
 }
 
 npy_raw decode_npy(const std::string & b, const std::string & where) {
@@ -77,11 +101,15 @@ npy_raw decode_npy(const std::string & b, const std::string & where) {
     const std::string shape = header_field(h, "shape");
     if (a.descr.empty() || order.empty() || shape.empty()) fail("%s: malformed .npy header", where.c_str());
     if (order.find("True") != std::string::npos) fail("%s: Fortran-order arrays are not supported (save with np.ascontiguousarray)", where.c_str());
-    static const std::regex num("[0-9]+");
-    for (auto it = std::sregex_iterator(shape.begin(), shape.end(), num); it != std::sregex_iterator(); ++it) a.shape.push_back(std::stoll(it->str()));
-    const size_t need = size_t(a.numel()) * element_size(a.descr, where);
-    if (b.size() - off - hlen < need) fail("%s: truncated .npy data (shape %s needs %zu bytes)", where.c_str(), shape.c_str(), need);
-    a.bytes = b.substr(off + hlen, need);
+    a.shape = parse_shape(shape, where);
+    // The declared shape is checked against the bytes present before anything is allocated.
+    const auto numel = limits::checked_numel(a.shape);
+    const auto need = numel ? limits::checked_mul(*numel, int64_t(element_size(a.descr, where))) : std::nullopt;
+    if (!numel || *numel > limits::max_elements || !need)
+        fail("%s: shape %s is too large (at most %lld elements)", where.c_str(), shape.c_str(), (long long) limits::max_elements);
+    if (b.size() - off - hlen < uint64_t(*need))
+        fail("%s: truncated .npy data (shape %s needs %lld bytes, the file has %zu)", where.c_str(), shape.c_str(), (long long) *need, b.size() - off - hlen);
+    a.bytes = b.substr(off + hlen, size_t(*need));
     return a;
 }
 

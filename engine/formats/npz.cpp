@@ -2,9 +2,11 @@
 
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
+#include "engine/core/size-limits.h"
 #include "engine/formats/safetensors.h"
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -132,7 +134,18 @@ void npz_writer::write(const std::string & path) const {
 npz_file::npz_file(const std::string & path) : path_(path) {
     std::ifstream f(path, std::ios::binary);
     if (!f) fail("%s: cannot open", path.c_str());
-    const std::string b((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    parse(std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>()));
+}
+
+npz_file npz_file::from_bytes(const std::string & bytes, const std::string & name) {
+    npz_file z;
+    z.path_ = name;
+    z.parse(bytes);
+    return z;
+}
+
+void npz_file::parse(const std::string & b) {
+    const std::string & path = path_;
     if (b.size() < eocd_size) fail("%s: not an .npz file (too short)", path.c_str());
     size_t eocd = std::string::npos;
     for (size_t i = b.size() - eocd_size + 1; i-- > 0 && b.size() - i <= eocd_size + 65535;)
@@ -158,6 +171,9 @@ npz_file::npz_file(const std::string & path) : path_(path) {
         if (method == 0) {
             arrays_[name] = decode_npy(b.substr(data, usize), path + ": " + name);
         } else { // np.savez_compressed: raw deflate
+            // The inflated size is declared by the file: bounded by what deflate can reach from csize.
+            if (uint64_t(usize) > uint64_t(csize) * limits::max_deflate_ratio + 64)
+                fail("%s: member '%s' declares %u bytes inflated from %u (more than deflate can reach)", path.c_str(), name.c_str(), usize, csize);
             std::string out(usize, '\0');
             z_stream zs{};
             zs.next_in = reinterpret_cast<Bytef *>(const_cast<char *>(b.data() + data));
@@ -197,7 +213,9 @@ int64_t npz_file::i64(const std::string & name) const {
         std::memcpy(&v, r.bytes.data(), 8);
         return v;
     }
-    return int64_t(npy_to_f32(r, path_ + ": " + name)[0]);
+    const float x = npy_to_f32(r, path_ + ": " + name)[0];
+    if (!(std::fabs(x) < 9.2e18f) || x != std::floor(x)) fail("%s: array '%s' should be an integer (got %g)", path_.c_str(), name.c_str(), double(x));
+    return int64_t(x);
 }
 
 float npz_file::scalar(const std::string & name) const {

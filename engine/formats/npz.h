@@ -1,4 +1,4 @@
-// NumPy .npz archives: an uncompressed zip of .npy members, written and read without pickles.
+// NumPy .npz archives: a zip of .npy members (read stored or deflated, written stored), without pickles.
 #pragma once
 #include "engine/formats/npy.h"
 
@@ -28,6 +28,8 @@ private:
 class npz_file {
 public:
     explicit npz_file(const std::string & path); // throws naming the file
+    // An archive already in memory; `name` stands for the path in messages.
+    static npz_file from_bytes(const std::string & bytes, const std::string & name);
     const std::string & path() const { return path_; }
     bool has(const std::string & name) const { return arrays_.count(name) != 0; }
     const npy_raw & raw(const std::string & name) const;
@@ -39,6 +41,8 @@ public:
     std::vector<std::string> names() const;
 
 private:
+    npz_file() = default;
+    void parse(const std::string & bytes);
     std::string path_;
     std::map<std::string, npy_raw> arrays_;
 };

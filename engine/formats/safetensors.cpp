@@ -2,6 +2,7 @@
 
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
+#include "engine/core/size-limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -142,7 +143,10 @@ void safetensors_file::parse(const uint8_t * bytes) {
             fail("%s: tensor '%s': data [%llu, %llu) lies outside the file's %zu data bytes (truncated file?)", path.c_str(), key.c_str(),
                  (unsigned long long) b, (unsigned long long) e, data_size);
         t.nbytes = size_t(e - b);
-        if (uint64_t(t.numel()) * dtype_size(t.type) != t.nbytes)
+        if (int(t.shape.size()) > limits::max_dims) fail("%s: tensor '%s': shape has more than %d dimensions", path.c_str(), key.c_str(), limits::max_dims);
+        const auto numel = limits::checked_numel(t.shape);
+        const auto need = numel ? limits::checked_mul(*numel, int64_t(dtype_size(t.type))) : std::nullopt;
+        if (!need || uint64_t(*need) != t.nbytes)
             fail("%s: tensor '%s': %zu bytes do not match shape %s of %s", path.c_str(), key.c_str(), t.nbytes, t.shape_str().c_str(), dtype_name(t.type));
         t.data = bytes + data_begin + b;
         if (reinterpret_cast<uintptr_t>(t.data) % dtype_size(t.type) != 0) {

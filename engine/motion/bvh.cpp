@@ -3,7 +3,9 @@
 #include "engine/core/atomic-file.h"
 #include "engine/core/error.h"
 #include "engine/core/option-table.h"
+#include "engine/core/size-limits.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -70,7 +72,9 @@ struct tokenizer {
     }
 };
 
-void parse_joint(tokenizer & tk, bvh_motion & m, int parent, bool end_site, std::string name) {
+void parse_joint(tokenizer & tk, bvh_motion & m, int parent, bool end_site, std::string name, int depth) {
+    if (depth > limits::max_bvh_depth) fail("%s:%d: the hierarchy nests deeper than %d joints", tk.where.c_str(), tk.line, limits::max_bvh_depth);
+    if (int(m.joints.size()) >= limits::max_bvh_joints) fail("%s:%d: the hierarchy has more than %d joints", tk.where.c_str(), tk.line, limits::max_bvh_joints);
     bvh_joint j;
     j.name = std::move(name);
     j.parent = parent;
@@ -105,10 +109,10 @@ void parse_joint(tokenizer & tk, bvh_motion & m, int parent, bool end_site, std:
             if (end_site) fail("%s:%d: an End Site cannot have children", tk.where.c_str(), tk.line);
             std::string child = tk.rest_of_line();
             if (child.empty()) fail("%s:%d: JOINT without a name", tk.where.c_str(), tk.line);
-            parse_joint(tk, m, index, false, child);
+            parse_joint(tk, m, index, false, child, depth + 1);
         } else if (t == "End") {
             tk.expect("Site");
-            parse_joint(tk, m, index, true, m.joints[size_t(index)].name + "_end");
+            parse_joint(tk, m, index, true, m.joints[size_t(index)].name + "_end", depth + 1);
         } else {
             fail("%s:%d: unexpected '%s' in the hierarchy", tk.where.c_str(), tk.line, t.c_str());
         }
@@ -124,18 +128,21 @@ bvh_motion parse_bvh(const std::string & text, const std::string & where) {
     tk.expect("ROOT");
     std::string root = tk.rest_of_line();
     if (root.empty()) fail("%s:%d: ROOT without a name", where.c_str(), tk.line);
-    parse_joint(tk, m, -1, false, root);
+    parse_joint(tk, m, -1, false, root, 0);
     tk.expect("MOTION");
     tk.expect("Frames:");
     const double declared = tk.number("the frame count");
     if (declared < 0 || declared != std::floor(declared)) fail("%s:%d: bad frame count %g", where.c_str(), tk.line, declared);
+    if (declared > double(limits::max_bvh_frames)) fail("%s:%d: Frames: %g is more than %lld", where.c_str(), tk.line, declared, (long long) limits::max_bvh_frames);
     tk.expect("Frame");
     tk.expect("Time:");
     m.frame_time = tk.number("the frame time");
-    if (!(m.frame_time > 0)) fail("%s:%d: frame time must be > 0", where.c_str(), tk.line);
+    if (!(m.frame_time > 0) || m.frame_time > 60) fail("%s:%d: Frame Time: %g s is not in (0, 60]", where.c_str(), tk.line, m.frame_time);
+    if (m.frame_time < 1e-6) fail("%s:%d: Frame Time: %g s is below a microsecond", where.c_str(), tk.line, m.frame_time);
     // Data rows: read every number; tolerate a header count one off from the rows present.
     std::vector<double> & v = m.values;
-    v.reserve(size_t(declared + 1) * size_t(m.channels));
+    // Reserved as declared, but never more than the text can hold (a number and a separator: 2 bytes).
+    v.reserve(std::min(size_t(declared + 1) * size_t(m.channels), text.size() / 2 + 1));
     while (tk.skip_space()) {
         const int line = tk.line;
         const std::string_view t = tk.next_view();
@@ -155,6 +162,9 @@ bvh_motion parse_bvh(const std::string & text, const std::string & where) {
     }
     m.frames = int(rows);
     if (m.frames < 1) fail("%s: no motion frames", where.c_str());
+    // Positions are computed for every joint and frame: bounded before any caller allocates them.
+    if (int64_t(rows) * int64_t(m.joints.size()) > limits::max_bvh_joint_frames)
+        fail("%s: %zu frames of %zu joints are more than %lld joint-frames", where.c_str(), rows, m.joints.size(), (long long) limits::max_bvh_joint_frames);
     return m;
 }
 

@@ -1,6 +1,7 @@
 #include "engine/motion/retarget.h"
 
 #include "engine/core/error.h"
+#include "engine/core/size-limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -122,7 +123,10 @@ retargeted retarget_bvh(const bvh_motion & m, const joint_map & map, double fps,
     const double src_fps = m.fps();
     r.fps = fps > 0 ? fps : src_fps;
     const double duration = (m.frames - 1) / src_fps;
-    r.frames = std::max(1, int(std::floor(duration * r.fps + 1e-9)) + 1);
+    const double frames = std::floor(duration * r.fps + 1e-9) + 1;
+    if (!(frames <= double(limits::max_motion_frames)))
+        fail("%s: %d frames at %g fps are %.0f frames at %g fps, more than %lld", where.c_str(), m.frames, src_fps, frames, r.fps, (long long) limits::max_motion_frames);
+    r.frames = std::max(1, int(frames));
     r.positions.resize(size_t(r.frames) * J * 3);
     for (int k = 0; k < r.frames; ++k) {
         const double s = k / r.fps * src_fps;

@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+
 namespace mdmp {
 
 using json = nlohmann::json;
@@ -74,13 +76,18 @@ void validate(const model_config & c, const std::string & where) {
         fail("%s: mdmp.config: representation '%s' is not supported (hml_vec, xyz)", where.c_str(), c.representation.c_str());
     if (c.n_feats <= 0 || c.n_frames <= 1 || c.latent_dim <= 0 || c.num_layers <= 0 || c.num_heads <= 0 || c.ff_size <= 0 || c.diffusion_steps <= 0)
         bad("sizes must be positive (n_feats, n_frames > 1, latent_dim, num_layers, num_heads, ff_size, diffusion_steps)");
+    // Sane maxima: the buffers of a forward pass are sized from these before any weight is read.
+    if (c.n_feats > 100000 || c.n_frames > 100000 || c.latent_dim > 65536 || c.num_layers > 1024 || c.num_heads > c.latent_dim || c.ff_size > 1048576 ||
+        c.text_embed_dim > 65536)
+        bad("sizes beyond the maxima (n_feats, n_frames <= 100000; latent_dim, text_embed_dim <= 65536; num_layers <= 1024; ff_size <= 1048576)");
     if (c.latent_dim % c.num_heads != 0) bad("latent_dim is not divisible by num_heads");
     if (c.representation == "hml_vec" && c.n_feats != hml_vec_feats && c.n_feats != hml_vec_feats_kit) bad("hml_vec needs n_feats 263 (22 joints) or 251 (KIT, 21 joints)");
     if (c.prefix_frames < 0 || c.prefix_frames >= c.n_frames) bad("prefix_frames must be in [0, n_frames)");
     if (c.text_cond && c.text_embed_dim <= 0) bad("cond_mode text needs text_embed_dim > 0");
     if (c.diffusion_steps > 100000) bad("diffusion_steps is implausibly large");
     if (!(c.layer_norm_eps > 0)) bad("layer_norm_eps must be > 0");
-    if (!(c.guidance == c.guidance)) bad("guidance is NaN");
+    if (!std::isfinite(c.guidance)) bad("guidance is not finite");
+    if (!(c.fps > 0) || !std::isfinite(c.fps)) bad("fps must be a finite number > 0");
 }
 
 std::string model_config_to_json(const model_config & c) {

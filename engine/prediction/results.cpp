@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace mdmp {
@@ -57,8 +58,10 @@ void write_results(const std::string & path, const prediction_results & r) {
     w.write(path);
 }
 
-prediction_results read_results(const std::string & path) {
-    npz_file z(path);
+prediction_results read_results(const std::string & path) { return read_results(npz_file(path)); }
+
+prediction_results read_results(const npz_file & z) {
+    const std::string & path = z.path();
     prediction_results r;
     nlohmann::json meta;
     try {
@@ -80,11 +83,13 @@ prediction_results read_results(const std::string & path) {
     for (size_t i = 0; i < r.pred_xyz.size(); ++i)
         if (!std::isfinite(r.pred_xyz[i]))
             fail("%s: array 'pred_xyz' has NaN or Inf (repetition %zu, frame %zu, joint %zu)", path.c_str(), i / (N * J * 3), (i / (J * 3)) % N, (i / 3) % J);
-    r.pred_frames = int(z.i64("pred_frames"));
-    r.prefix_frames = int(z.i64("prefix_frames"));
+    const int64_t pred_frames = z.i64("pred_frames"), prefix_frames = z.i64("prefix_frames");
+    if (pred_frames < 1 || pred_frames > r.frames) fail("%s: pred_frames %lld outside [1, %d]", path.c_str(), (long long) pred_frames, r.frames);
+    r.pred_frames = int(pred_frames);
+    r.prefix_frames = int(std::clamp<int64_t>(prefix_frames, -1, r.frames + 1));
     if (r.prefix_frames < 0 || r.prefix_frames > r.frames) fail("%s: prefix_frames %d outside [0, %d]", path.c_str(), r.prefix_frames, r.frames);
     r.fps = z.scalar("fps");
-    if (!(r.fps > 0)) fail("%s: fps must be > 0", path.c_str());
+    if (!(r.fps > 0) || !std::isfinite(r.fps)) fail("%s: fps must be a finite number > 0", path.c_str());
     r.text = z.string("text");
     r.seed = z.i64("seed");
     r.guidance = z.scalar("guidance");

@@ -8,6 +8,8 @@
 
 namespace mdmp {
 
+class npz_file;
+
 inline constexpr int results_format_version = 1;
 
 struct prediction_results {
@@ -42,5 +44,6 @@ struct prediction_results {
 void write_results(const std::string & path, const prediction_results & r);
 // Reads and checks a results file; throws naming the file and the array.
 prediction_results read_results(const std::string & path);
+prediction_results read_results(const npz_file & z);
 
 } // namespace mdmp

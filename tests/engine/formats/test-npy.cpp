@@ -46,3 +46,34 @@ TEST(Npy, BadInputsNameTheFile) {
     write_bytes(d.file("f.npy"), std::string("\x93NUMPY\x01\x00", 8) + char(h.size()) + char(0) + h + std::string(16, '\0'));
     expect_error([&] { read_npy(d.file("f.npy")); }, {"f.npy", "Fortran"});
 }
+
+namespace {
+std::string npy_with_header(const std::string & descr, const std::string & shape, const std::string & body) {
+    std::string h = "{'descr': '" + descr + "', 'fortran_order': False, 'shape': " + shape + ", }";
+    h.append((64 - (10 + h.size() + 1) % 64) % 64, ' ');
+    h += '\n';
+    return std::string("\x93NUMPY\x01\x00", 8) + char(h.size()) + char(0) + h + body;
+}
+} // namespace
+
+// Resource limits: a tiny file declaring a huge shape is refused before anything is allocated.
+TEST(Npy, HugeDeclaredShapesAreRefusedBeforeAllocating) {
+    temp_dir d;
+    const auto refused = [&](const std::string & name, const std::string & descr, const std::string & shape, const std::vector<std::string> & what) {
+        write_bytes(d.file(name), npy_with_header(descr, shape, std::string(64, '\0')));
+        std::vector<std::string> w = what;
+        w.insert(w.begin(), name);
+        expect_error([&] { read_npy(d.file(name)); }, w);
+    };
+    // 10 GB declared in a 192-byte file; 100 G elements is beyond the maximum.
+    refused("big.npy", "<f4", "(50000, 50000)", {"truncated", "needs 10000000000 bytes"});
+    refused("bigger.npy", "<f4", "(5000, 5000, 4000)", {"too large", "at most 4294967296 elements"});
+    // The product wraps around int64 (2^31 * 2^31 * 4 = 2^64): accepted as an empty array before the check.
+    refused("wrap.npy", "<f4", "(2147483648, 2147483648, 4)", {"shape", "too large"});
+    refused("digits.npy", "<f4", "(99999999999999999999999,)", {"dimension too large"});
+    std::string many = "(";
+    for (int i = 0; i < 40; ++i) many += "1, ";
+    refused("dims.npy", "<f4", many + ")", {"more than 32 dimensions"});
+    refused("ustr.npy", "<Uxyz", "(2,)", {"unsupported dtype '<Uxyz'"});
+    refused("ubig.npy", "<U99999999999", "(2,)", {"unsupported dtype"});
+}

@@ -51,3 +51,22 @@ TEST(Safetensors, RejectsDamagedFiles) {
     safetensors_file f(d.file("f64.safetensors"));
     expect_error([&] { f.f32("w"); }, {"f64.safetensors", "'w'", "dtype F64, expected F32"});
 }
+
+// Resource limits: a shape whose element count overflows (2^32 * 2^32) is not taken for an empty tensor.
+TEST(Safetensors, OverflowingShapesAreRefused) {
+    temp_dir d;
+    const auto file = [&](const std::string & name, const std::string & shape) {
+        std::string h = R"({"t": {"dtype": "F32", "shape": )" + shape + R"(, "data_offsets": [0, 0]}})";
+        h.append((8 - h.size() % 8) % 8, ' ');
+        std::string len(8, '\0');
+        for (int i = 0; i < 8; ++i) len[size_t(i)] = char((h.size() >> (8 * i)) & 0xff);
+        write_bytes(d.file(name), len + h);
+        return d.file(name);
+    };
+    expect_error([&] { safetensors_file f(file("wrap.safetensors", "[4294967296, 4294967296]")); }, {"wrap.safetensors", "'t'", "do not match shape"});
+    std::string many = "[1";
+    for (int i = 0; i < 40; ++i) many += ", 1";
+    expect_error([&] { safetensors_file f(file("dims.safetensors", many + "]")); }, {"dims.safetensors", "'t'", "more than 32 dimensions"});
+    safetensors_file empty(file("empty.safetensors", "[0, 4294967296]"));
+    EXPECT_EQ(empty.get("t").numel(), 0);
+}

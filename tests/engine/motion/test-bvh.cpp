@@ -137,3 +137,28 @@ TEST(Bvh, ExportedSkeletonReproducesPositions) {
     // joints (pelvis, spine3) are fitted in the least-squares sense.
     EXPECT_LT(worst, 0.05f) << "worst joint " << worst_joint;
 }
+
+// Resource limits: what a BVH declares (frames, joints, nesting, frame time) is bounded before the
+// values, positions or the resampled motion are allocated.
+TEST(Bvh, DeclaredSizesAreBoundedBeforeAllocating) {
+    // Frames: 10^15 over two rows of data: the reserve asked for 7 PB before the check.
+    expect_error([&] { parse_bvh(replaced(tiny, "Frames: 2", "Frames: 1000000000000000"), "frames.bvh"); },
+                 {"frames.bvh:", "Frames: 1e+15 is more than 10000000"});
+    // Nesting 1000 deep: the recursive reader ran out of stack before the check.
+    std::string deep = "HIERARCHY\nROOT r\n{\nCHANNELS 1 Xposition\n";
+    for (int i = 0; i < 1000; ++i) deep += "JOINT j" + std::to_string(i) + "\n{\n";
+    expect_error([&] { parse_bvh(deep, "deep.bvh"); }, {"deep.bvh:", "nests deeper than 256"});
+    // 5000 joints side by side.
+    std::string wide = "HIERARCHY\nROOT r\n{\nCHANNELS 1 Xposition\n";
+    for (int i = 0; i < 5000; ++i) wide += "JOINT j" + std::to_string(i) + "\n{\n}\n";
+    expect_error([&] { parse_bvh(wide + "}\nMOTION\nFrames: 1\nFrame Time: 0.1\n0\n", "wide.bvh"); }, {"wide.bvh:", "more than 4096 joints"});
+    // A frame time of 10^300 s: resampled to 20 fps that asked for 10^301 frames.
+    expect_error([&] { parse_bvh(replaced(tiny, "Frame Time: 0.5", "Frame Time: 1e300"), "slow.bvh"); }, {"slow.bvh:", "Frame Time: 1e+300 s is not in (0, 60]"});
+    expect_error([&] { parse_bvh(replaced(tiny, "Frame Time: 0.5", "Frame Time: 1e-300"), "fast.bvh"); }, {"fast.bvh:", "below a microsecond"});
+    // 4000 joints of no channels and 40000 one-value frames: 160 M joint positions from a 200 KB file.
+    std::string many = "HIERARCHY\nROOT r\n{\nCHANNELS 1 Xposition\n";
+    for (int i = 0; i < 4000; ++i) many += "JOINT j" + std::to_string(i) + "\n{\n}\n";
+    many += "}\nMOTION\nFrames: 40000\nFrame Time: 0.1\n";
+    for (int f = 0; f < 40000; ++f) many += "0\n";
+    expect_error([&] { parse_bvh(many, "many.bvh"); }, {"many.bvh", "40000 frames of 4001 joints", "joint-frames"});
+}

@@ -170,3 +170,17 @@ TEST(ModelLoad, BadFilesGiveOneLineErrors) {
     }
     expect_error([&] { load_model(d.file("nothing-here.safetensors")); }, {"nothing-here.safetensors", "cannot open"});
 }
+
+// Resource limits: the sizes of a config are bounded (the forward pass sizes its buffers from them, and
+// without a GCN no weight is shaped by n_frames).
+TEST(ModelLoad, ConfigSizesBeyondTheMaximaAreRefused) {
+    model_file_edit e(fixture("tiny_fixed.model.safetensors"));
+    for (const char * field : {"n_frames", "latent_dim", "num_layers", "ff_size"}) {
+        auto j = e.config();
+        j[field] = 2000000000;
+        expect_error([&] { parse_model_config(j.dump(), "big.safetensors"); }, {"big.safetensors", "mdmp.config", "beyond the maxima"});
+    }
+    auto j = e.config();
+    j["fps"] = -1;
+    expect_error([&] { parse_model_config(j.dump(), "fps.safetensors"); }, {"fps.safetensors", "fps must be"});
+}

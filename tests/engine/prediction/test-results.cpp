@@ -44,3 +44,19 @@ TEST(Results, RoundTripKeepsEveryField) {
     for (auto & e : std::filesystem::directory_iterator(d.path)) files += e.is_regular_file();
     EXPECT_EQ(files, 1);
 }
+
+// pred_frames is the count load_motion copies from pred_xyz: more than its N frames read past the array.
+TEST(Results, PredFramesMustLieInsideThePrediction) {
+    temp_dir d;
+    prediction_results r;
+    r.reps = 1, r.frames = 3, r.prefix_frames = 1;
+    r.pred_xyz.assign(3 * 22 * 3, 0.5f);
+    for (int bad : {4, 1000000, -1}) {
+        r.pred_frames = bad;
+        write_results(d.file("r.npz"), r);
+        expect_error([&] { read_results(d.file("r.npz")); }, {"r.npz", "pred_frames " + std::to_string(bad) + " outside [1, 3]"});
+    }
+    r.pred_frames = 2;
+    write_results(d.file("r.npz"), r);
+    EXPECT_EQ(read_results(d.file("r.npz")).pred_frames, 2);
+}
