@@ -20,7 +20,9 @@ if(MDMP_HAVE_ONEDNN)
   target_link_libraries(mdmp_engine PRIVATE ${DNNL_LIBRARY} gomp)
   set_source_files_properties(network/gemm-onednn.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ONEDNN=1)
 endif()
-set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+endif()
 
 # Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.
 file(GLOB MDMP_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/maps/*.json)

@@ -11,6 +11,7 @@ packages=(
   libegl-dev libgles-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libdeflate-dev
   libfreetype-dev fonts-dejavu-core python3-matplotlib python3-jsonschema
   libglfw3-dev libimgui-dev xvfb xauth x11-utils xdotool
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -51,6 +51,7 @@ add_executable(mdmp_tests
 target_link_libraries(mdmp_tests PRIVATE mdmp_engine GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mdmp_tests PRIVATE
   MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  MDMP_FUZZ_REGRESSIONS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions"
   MDMP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
   MDMP_FULLSIZE_DIR="${CMAKE_CURRENT_BINARY_DIR}/fullsize"
   MDMP_BINARY="$<TARGET_FILE:mdmp>"
@@ -129,6 +130,32 @@ if(TARGET mdmp_viewer_core)
   add_subdirectory(viewer)
 endif()
 
+# No data lost: predict, render and eval killed half-way and rerun; a full disk and a file size limit.
+if(TARGET mdmp_render)
+  add_test(NAME kill_and_full_disk COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test-kill-and-full-disk.sh $<TARGET_FILE:mdmp>)
+  set_tests_properties(kill_and_full_disk PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 ENVIRONMENT "LP_NUM_THREADS=1")
+endif()
+
 # cmake --install into a temporary prefix runs from there (mdmp --version, info builtin, view --headless).
 add_test(NAME install_prefix COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test-install.sh ${CMAKE_BINARY_DIR})
 set_tests_properties(install_prefix PROPERTIES TIMEOUT 600 ENVIRONMENT "LP_NUM_THREADS=1")
+
+# ThreadSanitizer (-DMDMP_TSAN=ON, build-tsan): the tests of the code that runs threads only, in one
+# executable so the TSan build compiles nothing else: the thread pool, the engine thread, the frame
+# writers' encoding threads, the viewer's prediction session and UI script (scripts/test.sh runs it).
+if(MDMP_TSAN AND TARGET mdmp_viewer_core)
+  add_executable(mdmp_tsan_tests
+    engine/core/test-thread-pool.cpp
+    engine/prediction/test-engine-thread.cpp
+    render/test-frame-writer.cpp
+    viewer/test-predict-session.cpp
+    viewer/test-ui-script.cpp
+    support/demo-clip.cpp)
+  target_link_libraries(mdmp_tsan_tests PRIVATE mdmp_viewer_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(mdmp_tsan_tests PRIVATE
+    MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+    MDMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/render/golden"
+    MDMP_RENDER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/tsan-out"
+    MDMP_BINARY="$<TARGET_FILE:mdmp>"
+    MDMP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
+endif()

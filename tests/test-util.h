@@ -94,3 +94,30 @@ void expect_error(Fn && fn, const std::vector<std::string> & fragments) {
 }
 
 } // namespace mdmp::test
+
+#ifdef MDMP_FUZZ_REGRESSIONS_DIR
+#include "engine/core/error.h"
+
+namespace mdmp::test {
+
+// The inputs the fuzzers found crashing (tests/fuzz/regressions/TARGET/, one file each, named after what
+// they broke), each handed to `parse`: it must return or throw mdmp::error, as for every input.
+template <typename Fn>
+void replay_fuzz_regressions(const std::string & target, Fn && parse) {
+    const std::filesystem::path dir = std::filesystem::path(MDMP_FUZZ_REGRESSIONS_DIR) / target;
+    int n = 0;
+    for (const auto & e : std::filesystem::directory_iterator(dir)) {
+        ++n;
+        SCOPED_TRACE(e.path().string());
+        try {
+            parse(read_bytes(e.path().string()), e.path().filename().string());
+        } catch (const mdmp::error &) {
+        } catch (const std::exception & x) {
+            ADD_FAILURE() << e.path() << ": " << x.what() << " (not an mdmp::error)";
+        }
+    }
+    EXPECT_GT(n, 0) << dir << " has no files";
+}
+
+} // namespace mdmp::test
+#endif

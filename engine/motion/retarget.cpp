@@ -21,11 +21,14 @@ joint_map parse_joint_map(const std::string & text, const std::string & where) {
     } catch (const std::exception & e) {
         fail("%s: joint map is not valid JSON: %s", where.c_str(), e.what());
     }
+    if (!j.is_object()) fail("%s: a joint map is a JSON object", where.c_str());
+    for (const char * key : {"name", "description"})
+        if (j.contains(key) && !j[key].is_string()) fail("%s: '%s' must be a string", where.c_str(), key);
     joint_map m;
     m.name = j.value("name", where);
     m.description = j.value("description", "");
     if (j.contains("scale_to_m")) {
-        if (!j["scale_to_m"].is_number() || !(j["scale_to_m"].get<double>() > 0)) fail("%s: 'scale_to_m' must be a positive number", where.c_str());
+        if (!j["scale_to_m"].is_number() || !(j["scale_to_m"].get<double>() > 0) || !std::isfinite(j["scale_to_m"].get<double>())) fail("%s: 'scale_to_m' must be a positive number", where.c_str());
         m.scale_to_m = j["scale_to_m"].get<double>();
     }
     if (!j.contains("joints") || !j["joints"].is_object()) fail("%s: joint map needs a 'joints' object", where.c_str());

@@ -162,3 +162,8 @@ TEST(Bvh, DeclaredSizesAreBoundedBeforeAllocating) {
     for (int f = 0; f < 40000; ++f) many += "0\n";
     expect_error([&] { parse_bvh(many, "many.bvh"); }, {"many.bvh", "40000 frames of 4001 joints", "joint-frames"});
 }
+
+TEST(JointMap, FuzzRegressions) {
+    replay_fuzz_regressions("joint-map", [](const std::string & bytes, const std::string & name) { parse_joint_map(bytes, name); });
+    expect_error([] { parse_joint_map("\"name\"", "s.json"); }, {"s.json", "a joint map is a JSON object"});
+}

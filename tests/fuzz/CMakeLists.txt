@@ -1,0 +1,17 @@
+# libFuzzer targets, one per parser of a user file (docs/testing.md, "Fuzzing"); built with
+# -DMDMP_FUZZ=ON and clang in their own folder (build-fuzz), run by tests/fuzz/run-fuzzers.sh.
+set(MDMP_FUZZ_ENGINE_TARGETS npy npz safetensors model-config bvh joint-map results text-encoder)
+foreach(name ${MDMP_FUZZ_ENGINE_TARGETS})
+  string(REPLACE "-" "_" target "fuzz_${name}")
+  add_executable(${target} fuzz-${name}.cpp)
+  target_link_libraries(${target} PRIVATE mdmp_engine)
+  target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  list(APPEND MDMP_FUZZ_TARGETS ${target})
+endforeach()
+if(TARGET mdmp_script)
+  add_executable(fuzz_script fuzz-script.cpp)
+  target_link_libraries(fuzz_script PRIVATE mdmp_script)
+  target_link_options(fuzz_script PRIVATE -fsanitize=fuzzer)
+  list(APPEND MDMP_FUZZ_TARGETS fuzz_script)
+endif()
+add_custom_target(fuzz_all DEPENDS ${MDMP_FUZZ_TARGETS})
