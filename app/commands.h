@@ -7,6 +7,10 @@ namespace mdmp {
 
 inline constexpr int max_reps = 1000; // --reps of predict, sample and view
 
+// Exit codes (docs/cli.md): 0 success, 1 the work failed, 2 usage, 3 partial: a batch (render SCRIPT.json
+// with "batch", eval over several items) finished every good item and named each bad one in one line.
+inline constexpr int exit_partial = 3;
+
 int cmd_info(int argc, char ** argv);     // app/info-command.cpp
 int cmd_convert(int argc, char ** argv);  // app/convert-command.cpp
 int cmd_predict(int argc, char ** argv);  // app/predict-command.cpp

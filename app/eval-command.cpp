@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,7 +68,9 @@ const option_table & eval_options_table() {
             {.name = "quiet", .help = "no progress bar"},
         },
         .footer = "FILES: motion files as mdmp predict reads them (each is one item, no text).\n"
-                  "Writes DIR/metrics.json, DIR/per_item.csv and DIR/*.png once every item is done; with --shard only its rows.\n",
+                  "Writes DIR/metrics.json, DIR/per_item.csv and DIR/*.png once every item is done; with --shard only its rows.\n"
+                  "Exit codes: 0 every item evaluated, 1 the work failed, 2 usage, 3 partial: some items were skipped (each named\n"
+                  "in one line, its status in per_item.csv), the others evaluated.\n",
     };
     return tb;
 }
@@ -180,6 +183,15 @@ void write_plots(const std::string & dir, const eval_summary & s, const std::str
 #endif
 
 } // namespace
+
+// 0 when every row is an evaluated item; 3 (partial) when some were skipped, each named on its own line as
+// it happened; 1 when none was evaluated.
+static int partial_exit(const std::vector<item_record> & rows) {
+    const size_t skipped = size_t(std::count_if(rows.begin(), rows.end(), [](const item_record & r) { return !r.ok(); }));
+    if (!skipped) return 0;
+    std::fprintf(stderr, "eval: %zu of %zu items skipped (their status is in per_item.csv)\n", skipped, rows.size());
+    return skipped < rows.size() ? exit_partial : 1;
+}
 
 int cmd_eval(int argc, char ** argv) {
     const option_values v = parse_options(eval_options_table(), argc, argv, 2);
@@ -299,7 +311,7 @@ int cmd_eval(int argc, char ** argv) {
         std::printf("%zu of %zu items done; the other shards' rows are missing. Run the remaining shards, then the same command without --shard "
                     "to merge.\n",
                     done.size(), items.size());
-        return 0;
+        return partial_exit(own_rows);
     }
     std::vector<item_record> rows;
     for (auto & [i, r] : done) rows.push_back(r);
@@ -348,7 +360,7 @@ int cmd_eval(int argc, char ** argv) {
     }
 #endif
     std::printf("-> %s/metrics.json, %s/per_item.csv\n", out.c_str(), out.c_str());
-    return 0;
+    return partial_exit(rows);
 }
 
 } // namespace mdmp

@@ -1,6 +1,6 @@
 // mdmp: command-line front end. Subcommands are plain functions in a table, as in ninja's tools; each
 // has one option table (engine/core/option-table.h) that parses its options and prints its --help.
-// Exit codes: 0 success, 1 the work failed, 2 usage error (docs/cli.md).
+// Exit codes: 0 success, 1 the work failed, 2 usage error, 3 partial batch (docs/cli.md).
 #include "app/commands.h"
 #include "engine/core/error.h"
 #include "engine/core/option-table.h"
@@ -78,7 +78,8 @@ const command * find_command(const std::string & name) {
 void print_commands(FILE * to) {
     std::fprintf(to, "usage: mdmp COMMAND [options]    (mdmp help COMMAND, mdmp COMMAND --help: its options)\n\ncommands:\n");
     for (const auto & c : commands) std::fprintf(to, "  %-8s %s\n", c.name, c.help);
-    std::fprintf(to, "\nmdmp --version: the version and the BLAS core. Exit codes: 0 success, 1 the work failed, 2 usage error.\n");
+    std::fprintf(to, "\nmdmp --version: the version and the BLAS core. Exit codes: 0 success, 1 the work failed, 2 usage error, 3 partial (a batch\n"
+                     "finished its good items and named each bad one).\n");
     std::fprintf(to, "mdmp %s, docs in docs/cli.md\n", MDMP_VERSION);
 }
 

@@ -1,6 +1,7 @@
 // `mdmp render`: a results file through one render job (render/render-job.h), or a JSON script of
 // inputs, panels, a timeline and outputs (script/, docs/script-format.md), plain or a batch, optionally
 // one shard of it. Parses and prints; errors are thrown and printed once by main().
+#include "app/commands.h"
 #include "app/progress.h"
 #include "engine/core/error.h"
 #include "engine/core/option-table.h"
@@ -98,7 +99,7 @@ int render_one_script(int argc, char ** argv) {
         std::printf("batch: %d of %d item%s done%s%s\n", done, done + failed, done + failed == 1 ? "" : "s",
                     shards > 1 ? format(" (shard %d/%d of %zu items)", shard, shards, items.size()).c_str() : "", failed ? ("; failed: " + failures).c_str() : "");
     }
-    return failed ? 1 : 0;
+    return !failed ? 0 : done ? exit_partial : 1;
 }
 
 } // namespace
@@ -123,8 +124,8 @@ const option_table & render_script_options() {
             {.name = "egl-platform", .type = t::choice, .choices = "device|surfaceless|gbm|default", .help = "EGL platform", .default_help = "auto, or $MDMP_EGL_PLATFORM"},
             {.name = "quiet", .help = "no progress, no summary"},
         },
-        .footer = "Exit codes: 0 every item rendered, 1 the script is wrong or an item failed (a batch renders the others\n"
-                  "and names the failed items), 2 usage.\n",
+        .footer = "Exit codes: 0 every item rendered, 1 the script is wrong (or every item of a batch failed), 2 usage,\n"
+                  "3 partial: a batch rendered its good items and named each failed one in one line.\n",
     };
     return tb;
 }

@@ -141,6 +141,35 @@ void frame_writer::write(job & j, worker_state & w) {
     ++written_;
 }
 
+namespace {
+
+// Whether an MP4 holds its index (the 'moov' box, written last) whole: its top-level boxes tile the file.
+bool has_complete_moov(const std::string & path) {
+    std::FILE * f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    bool moov = false;
+    const uint64_t size = uint64_t(fs::file_size(path));
+    uint64_t at = 0;
+    unsigned char h[16];
+    while (at + 8 <= size && std::fseek(f, long(at), SEEK_SET) == 0 && std::fread(h, 1, 8, f) == 8) {
+        uint64_t n = (uint64_t(h[0]) << 24) | (uint64_t(h[1]) << 16) | (uint64_t(h[2]) << 8) | h[3];
+        if (n == 1) {
+            if (std::fread(h + 8, 1, 8, f) != 8) break;
+            n = 0;
+            for (int i = 8; i < 16; ++i) n = (n << 8) | h[i];
+        } else if (n == 0) {
+            n = size - at;
+        }
+        if (n < 8 || at + n > size) break;
+        if (std::memcmp(h + 4, "moov", 4) == 0) moov = true;
+        at += n;
+    }
+    std::fclose(f);
+    return moov && at == size;
+}
+
+} // namespace
+
 void frame_writer::finish() {
     {
         std::lock_guard<std::mutex> lk(mu_);
@@ -156,6 +185,19 @@ void frame_writer::finish() {
         if (written_ == 0) {
             std::remove(tmp_path_.c_str());
             fail("%s: no frames were written", out_.path.c_str());
+        }
+        // OpenCV reports no failed write (a full disk, EFBIG): the video must read back with every frame
+        // before it replaces a previous one.
+        {
+            int frames = -1;
+            if (has_complete_moov(tmp_path_)) { // else FFmpeg would log its own line about it
+                cv::VideoCapture back(tmp_path_, cv::CAP_FFMPEG);
+                frames = back.isOpened() ? int(back.get(cv::CAP_PROP_FRAME_COUNT)) : -1;
+            }
+            if (frames != written_) {
+                std::remove(tmp_path_.c_str());
+                fail("%s: write failed (disk full?): the video reads back with %d of its %d frames", out_.path.c_str(), std::max(frames, 0), written_.load());
+            }
         }
         std::error_code ec;
         fs::rename(tmp_path_, out_.path, ec);

@@ -177,6 +177,10 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         check_writable(job.image);
         image_writer = std::make_unique<frame_writer>(frame_output{frame_output::kind::png_file, job.image, 0, 0}, job.width, job.height);
     }
+    // What a killed run left under temporary names (NAME.tmp-PID of a process gone) goes, so a rerun ends
+    // with exactly the files of an uninterrupted one.
+    if (!job.png_dir.empty()) remove_stale_temporaries(job.png_dir);
+    if (!job.video.empty()) remove_stale_temporaries(std::filesystem::path(job.video).parent_path().empty() ? "." : std::filesystem::path(job.video).parent_path().string());
     // Two PNG encoders when there are cores for them: zlib is the slowest stage after rendering.
     const int png_workers = std::thread::hardware_concurrency() >= 2 ? 2 : 1;
     if (!job.png_dir.empty())

@@ -48,8 +48,9 @@ TEST(EvalCommand, OutputsResumeShardsAndABadItem) {
     const std::string common = "eval --model " + model + " --data " + data + " --reps 2 --no-ablation --threads 1 --quiet";
     const std::string one = d.file("one"), sharded = d.file("sharded");
     run_result r = run(d, common + " --out " + one);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 3) << r.err; // partial: c has no motion
     EXPECT_NE(r.err.find("skipped c: "), std::string::npos) << r.err; // reported, then skipped
+    EXPECT_NE(r.err.find("1 of 4 items skipped"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("c.npy"), std::string::npos) << r.err;
     EXPECT_NE(r.out.find("MPJPE (mm) by horizon"), std::string::npos) << r.out;
     const nlohmann::json m = metrics(one);
@@ -67,19 +68,19 @@ TEST(EvalCommand, OutputsResumeShardsAndABadItem) {
     // Resumed: nothing is recomputed and the result is the same.
     const std::string before = read_bytes(one + "/metrics.json");
     r = run(d, common + " --upstream-compat --out " + one);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 3) << r.err;
     EXPECT_NE(r.err.find("4 done before, 0 to run"), std::string::npos) << r.err;
     EXPECT_NE(r.out.find("upstream's zero-padded batch mean"), std::string::npos) << r.out;
     EXPECT_TRUE(read_bytes(one + "/metrics.json") == before) << "metrics.json changed on resuming";
     // Shards, then the merge: the same rows and metrics as one run.
     r = run(d, common + " --shard 2/2 --out " + sharded);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 0) << r.err; // b and d
     EXPECT_NE(r.out.find("2 of 4 items done"), std::string::npos) << r.out;
     EXPECT_FALSE(std::filesystem::exists(sharded + "/metrics.json"));
     r = run(d, common + " --shard 1/2 --out " + sharded);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 3) << r.err; // a and c
     r = run(d, common + " --out " + sharded);
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 3) << r.err;
     EXPECT_NE(r.err.find("0 to run"), std::string::npos) << r.err;
     EXPECT_TRUE(read_bytes(sharded + "/metrics.json") == before) << "the merged shards differ from one run";
     EXPECT_TRUE(read_bytes(sharded + "/per_item.csv") == read_bytes(one + "/per_item.csv")) << "per_item.csv differs";

@@ -74,7 +74,7 @@ JSON
 set +e
 "$mdmp" render "$t/batch.json" --out-dir "$t/all" --quiet 2> "$t/all.err"; rc=$?
 set -e
-[ "$rc" = 1 ] || fail "a batch with a bad item exited $rc, expected 1"
+[ "$rc" = 3 ] || fail "a batch with a bad item exited $rc, expected 3 (partial)"
 grep -q "item 5 (clip5) failed: .*clip5.npz" "$t/all.err" || fail "the bad item is not named: $(cat "$t/all.err")"
 [ "$(grep -c 'failed' "$t/all.err")" = 1 ] || fail "more than the bad item failed: $(cat "$t/all.err")"
 [ "$(ls "$t/all" | wc -l)" = 10 ] || fail "the good items are not all rendered: $(ls "$t/all")"
