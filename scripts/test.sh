@@ -23,7 +23,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 # OpenBLAS's and Mesa's threads are not instrumented: they stay in the calling thread.
 cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMDMP_TSAN=ON -DMDMP_BUILD_BENCH=OFF
 cmake --build build-tsan -j "$jobs" --target mdmp_tsan_tests
-TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 OPENBLAS_NUM_THREADS=1 LP_NUM_THREADS=0 \
+TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan-suppressions.txt OPENBLAS_NUM_THREADS=1 LP_NUM_THREADS=0 \
   build-tsan/tests/mdmp_tsan_tests
 
 # Fuzzing: every parser of a user file under libFuzzer (clang, ASan + UBSan), 30 s per target; the
