@@ -98,12 +98,12 @@ TEST(EvalCommand, CalibrateThenReport) {
     const std::string data = make_folder(d), model = fixture("tiny_hml.model.safetensors");
     const std::string common = "eval --model " + model + " --data " + data + " --reps 2 --no-ablation --threads 1 --quiet --no-plots";
     run_result r = run(d, common + " --calibrate --target 0.8 --out " + d.file("cal"));
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 3) << r.err; // partial: c has no motion
     const zone_calibration c = read_zone_calibration(d.file("cal") + "/zone-calibration.json");
     EXPECT_EQ(c.label(), "80 % zone (calibrated on " + data + ")");
     EXPECT_EQ(c.items, 3);
     r = run(d, common + " --calibration " + d.file("cal") + "/zone-calibration.json --out " + d.file("cal"));
-    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_EQ(r.code, 3) << r.err;
     const nlohmann::json m = metrics(d.file("cal"));
     // On the data it was fitted on, the calibrated zones hold at least the target at every horizon.
     for (const char * h : {"0.5s", "1.0s"}) EXPECT_GE(m["coverage"]["by_horizon"][h]["calibrated"].get<double>(), 0.8) << h;

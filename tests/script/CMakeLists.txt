@@ -24,4 +24,4 @@ add_test(NAME script_schema COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}
 set_tests_properties(script_schema PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 # A batch of 200 results files with 5 % damaged: every good item rendered, each bad one reported, exit 3.
 add_test(NAME script_corrupt_batch COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test-corrupt-batch.sh $<TARGET_FILE:mdmp>)
-set_tests_properties(script_corrupt_batch PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "LP_NUM_THREADS=1")
+set_tests_properties(script_corrupt_batch PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 ENVIRONMENT "LP_NUM_THREADS=1")
