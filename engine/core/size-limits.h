@@ -19,8 +19,8 @@ inline constexpr int max_bvh_joints = 4096;
 inline constexpr int max_bvh_depth = 256;
 inline constexpr int64_t max_bvh_frames = 10'000'000;
 inline constexpr int64_t max_bvh_joint_frames = int64_t(1) << 27;
-// A motion resampled to the model's rate: frames (about 5.8 days at 20 fps).
-inline constexpr int64_t max_motion_frames = 10'000'000;
+// A motion resampled to the model's rate: frames (about 14 hours at 20 fps).
+inline constexpr int64_t max_motion_frames = 1'000'000;
 
 // a * b, or nothing when it overflows or is negative.
 inline std::optional<int64_t> checked_mul(int64_t a, int64_t b) {

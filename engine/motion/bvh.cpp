@@ -162,9 +162,12 @@ bvh_motion parse_bvh(const std::string & text, const std::string & where) {
     }
     m.frames = int(rows);
     if (m.frames < 1) fail("%s: no motion frames", where.c_str());
-    // Positions are computed for every joint and frame: bounded before any caller allocates them.
-    if (int64_t(rows) * int64_t(m.joints.size()) > limits::max_bvh_joint_frames)
-        fail("%s: %zu frames of %zu joints are more than %lld joint-frames", where.c_str(), rows, m.joints.size(), (long long) limits::max_bvh_joint_frames);
+    // Positions are computed for every joint and frame: bounded before any caller allocates them, also
+    // by the data present (joints without channels cost the file a few bytes each).
+    const int64_t max_joint_frames = std::min<int64_t>(limits::max_bvh_joint_frames, 16 * int64_t(v.size()) + 65536);
+    if (int64_t(rows) * int64_t(m.joints.size()) > max_joint_frames)
+        fail("%s: %zu frames of %zu joints are more than %lld joint-frames (at most 16 per value of motion data)", where.c_str(), rows, m.joints.size(),
+             (long long) max_joint_frames);
     return m;
 }
 

@@ -167,3 +167,17 @@ TEST(JointMap, FuzzRegressions) {
     replay_fuzz_regressions("joint-map", [](const std::string & bytes, const std::string & name) { parse_joint_map(bytes, name); });
     expect_error([] { parse_joint_map("\"name\"", "s.json"); }, {"s.json", "a joint map is a JSON object"});
 }
+
+// Resource limits: resampling to 20 fps is bounded too (a minute per frame made 1200 frames of each).
+TEST(Bvh, ResampledMotionIsBounded) {
+    std::string slow = replaced(replaced(tiny, "Frame Time: 0.5", "Frame Time: 60"), "Frames: 2", "Frames: 1000");
+    slow = slow.substr(0, slow.find("Frame Time: 60") + 15);
+    for (int f = 0; f < 1000; ++f) slow += "0 0 0 0 0 0 0 0 0\n";
+    const bvh_motion m = parse_bvh(slow, "slow.bvh");
+    joint_map map;
+    map.name = "hips";
+    map.scale_to_m = 1;
+    for (auto & j : map.joints) j.a = "Hips";
+    expect_error([&] { retarget_bvh(m, map, 20, "slow.bvh"); }, {"slow.bvh", "1000 frames at 0.0166667 fps", "more than 1000000"});
+    EXPECT_EQ(retarget_bvh(m, map, 0.01, "slow.bvh").frames, 600);
+}
