@@ -186,18 +186,11 @@ void frame_writer::finish() {
             std::remove(tmp_path_.c_str());
             fail("%s: no frames were written", out_.path.c_str());
         }
-        // OpenCV reports no failed write (a full disk, EFBIG): the video must read back with every frame
-        // before it replaces a previous one.
-        {
-            int frames = -1;
-            if (has_complete_moov(tmp_path_)) { // else FFmpeg would log its own line about it
-                cv::VideoCapture back(tmp_path_, cv::CAP_FFMPEG);
-                frames = back.isOpened() ? int(back.get(cv::CAP_PROP_FRAME_COUNT)) : -1;
-            }
-            if (frames != written_) {
-                std::remove(tmp_path_.c_str());
-                fail("%s: write failed (disk full?): the video reads back with %d of its %d frames", out_.path.c_str(), std::max(frames, 0), written_.load());
-            }
+        // An encoder may not report a failed write (OpenCV's does not: a full disk, EFBIG): a video cut
+        // short lacks its index, written last, and must not replace a previous one.
+        if (!has_complete_moov(tmp_path_)) {
+            std::remove(tmp_path_.c_str());
+            fail("%s: write failed (disk full?): the video is cut short (no complete 'moov' index)", out_.path.c_str());
         }
         std::error_code ec;
         fs::rename(tmp_path_, out_.path, ec);
