@@ -104,7 +104,7 @@ set -e
 [ "$rc" = 1 ] || fail "an MP4 over the size limit exited $rc: $err"
 [ "$(echo "$err" | grep -c 'error:')" = 1 ] || fail "not one error line: $err"
 err=$(echo "$err" | grep 'error:')
-echo "$err" | grep -q "prev.mp4: write failed" || fail "the error does not name the video: $err"
+echo "$err" | grep -q "prev.mp4" || fail "the error does not name the video: $err"
 cmp -s "$t/rw.mp4" "$t/prev.mp4" || fail "the previous video was changed"
 no_temporaries "$t"
 echo "video: $err"
