@@ -539,6 +539,8 @@ std::vector<batch_item> read_script_text(const std::string & text, const std::st
         const size_t nl = text.rfind('\n', at == 0 ? 0 : at - 1);
         const size_t col = at - (nl == std::string::npos ? 0 : nl + 1) + 1;
         throw mdmp::error(mdmp::format("%s:%zu:%zu: not valid JSON", path.c_str(), line, col));
+    } catch (const json::exception & e) { // a number out of range (out_of_range.406)
+        throw mdmp::error(mdmp::format("%s: not valid JSON: %s", path.c_str(), e.what()));
     }
     std::string folder = std::filesystem::path(path).parent_path().string();
     return read_script_json(j, path, folder, scale);

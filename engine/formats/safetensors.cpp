@@ -214,7 +214,7 @@ std::vector<int64_t> safetensors_file::i64(const std::string & name) const {
     const tensor_view & t = get(name);
     std::vector<int64_t> out(size_t(t.numel()));
     if (t.type == dtype::i64) {
-        std::memcpy(out.data(), t.data, t.nbytes);
+        if (t.nbytes) std::memcpy(out.data(), t.data, t.nbytes); // an empty tensor: both may be null
     } else if (t.type == dtype::i32) {
         const auto * p = static_cast<const int32_t *>(t.data);
         for (size_t i = 0; i < out.size(); ++i) out[i] = p[i];

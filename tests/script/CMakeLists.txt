@@ -13,6 +13,7 @@ target_compile_definitions(mdmp_script_tests PRIVATE
   MDMP_RENDER_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}/out"
   MDMP_BINARY="$<TARGET_FILE:mdmp>"
   MDMP_FIXTURES_DIR="${PROJECT_SOURCE_DIR}/tests/fixtures"
+  MDMP_FUZZ_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/tests/fuzz/regressions"
   MDMP_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets")
 gtest_discover_tests(mdmp_script_tests
   PROPERTIES ENVIRONMENT "LP_NUM_THREADS=1" LABELS "render"

@@ -201,3 +201,12 @@ TEST(ScriptJson, ScaleMultipliesEverySize) {
     EXPECT_EQ(s.outputs[1].width, 400);
     EXPECT_EQ(s.outputs[1].height, 100);
 }
+
+// Inputs fuzz_script found crashing (tests/fuzz/regressions/script/): a number beyond double's range
+// escaped as nlohmann's out_of_range instead of a one-line error.
+TEST(ScriptJson, FuzzRegressions) {
+    mdmp::test::replay_fuzz_regressions("script", [](const std::string & bytes, const std::string & name) {
+        mdmp::script::read_script_text(bytes, "/nonexistent/" + name);
+    });
+    mdmp::test::expect_error([] { mdmp::script::read_script_text("[1e999999]", "big.json"); }, {"big.json", "not valid JSON", "number overflow"});
+}

@@ -70,3 +70,16 @@ TEST(Safetensors, OverflowingShapesAreRefused) {
     safetensors_file empty(file("empty.safetensors", "[0, 4294967296]"));
     EXPECT_EQ(empty.get("t").numel(), 0);
 }
+
+// Inputs fuzz_safetensors found crashing (tests/fuzz/regressions/safetensors/): an empty I64 tensor read
+// with memcpy from a null pointer (UBSan).
+TEST(Safetensors, FuzzRegressions) {
+    replay_fuzz_regressions("safetensors", [](const std::string & bytes, const std::string & name) {
+        const safetensors_file f(std::span<const uint8_t>(reinterpret_cast<const uint8_t *>(bytes.data()), bytes.size()), name);
+        for (const auto & [n, t] : f.tensors()) {
+            if (t.type == dtype::i64 || t.type == dtype::i32) {
+                EXPECT_EQ(f.i64(n).size(), size_t(t.numel()));
+            }
+        }
+    });
+}
