@@ -21,7 +21,9 @@ if(MDMP_HAVE_ONEDNN)
   target_link_libraries(mdmp_engine PRIVATE ${DNNL_LIBRARY} gomp)
   set_source_files_properties(network/gemm-onednn.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ONEDNN=1)
 endif()
-set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+endif()
 
 # Rigged meshes are read with assimp (libassimp-dev) when it is there; without it only the procedural body.
 find_package(assimp QUIET)

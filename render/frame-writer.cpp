@@ -135,6 +135,35 @@ void frame_writer::write(job & j, worker_state & w) {
     ++written_;
 }
 
+namespace {
+
+// Whether an MP4 holds its index (the 'moov' box, written last) whole: its top-level boxes tile the file.
+bool has_complete_moov(const std::string & path) {
+    std::FILE * f = std::fopen(path.c_str(), "rb");
+    if (!f) return false;
+    bool moov = false;
+    const uint64_t size = uint64_t(fs::file_size(path));
+    uint64_t at = 0;
+    unsigned char h[16];
+    while (at + 8 <= size && std::fseek(f, long(at), SEEK_SET) == 0 && std::fread(h, 1, 8, f) == 8) {
+        uint64_t n = (uint64_t(h[0]) << 24) | (uint64_t(h[1]) << 16) | (uint64_t(h[2]) << 8) | h[3];
+        if (n == 1) {
+            if (std::fread(h + 8, 1, 8, f) != 8) break;
+            n = 0;
+            for (int i = 8; i < 16; ++i) n = (n << 8) | h[i];
+        } else if (n == 0) {
+            n = size - at;
+        }
+        if (n < 8 || at + n > size) break;
+        if (std::memcmp(h + 4, "moov", 4) == 0) moov = true;
+        at += n;
+    }
+    std::fclose(f);
+    return moov && at == size;
+}
+
+} // namespace
+
 void frame_writer::finish() {
     {
         std::lock_guard<std::mutex> lk(mu_);
@@ -156,6 +185,12 @@ void frame_writer::finish() {
         if (written_ == 0) {
             std::remove(tmp_path_.c_str());
             fail("%s: no frames were written", out_.path.c_str());
+        }
+        // An encoder may not report a failed write (OpenCV's does not: a full disk, EFBIG): a video cut
+        // short lacks its index, written last, and must not replace a previous one.
+        if (!has_complete_moov(tmp_path_)) {
+            std::remove(tmp_path_.c_str());
+            fail("%s: write failed (disk full?): the video is cut short (no complete 'moov' index)", out_.path.c_str());
         }
         std::error_code ec;
         fs::rename(tmp_path_, out_.path, ec);

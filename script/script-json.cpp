@@ -540,7 +540,10 @@ std::vector<batch_item> read_script_file(const std::string & path, double scale)
     if (!f) throw mdmp::error(path + ": cannot open the script");
     std::stringstream ss;
     ss << f.rdbuf();
-    const std::string text = ss.str();
+    return read_script_text(ss.str(), path, scale);
+}
+
+std::vector<batch_item> read_script_text(const std::string & text, const std::string & path, double scale) {
     json j;
     try {
         j = json::parse(text);
@@ -551,6 +554,8 @@ std::vector<batch_item> read_script_file(const std::string & path, double scale)
         const size_t nl = text.rfind('\n', at == 0 ? 0 : at - 1);
         const size_t col = at - (nl == std::string::npos ? 0 : nl + 1) + 1;
         throw mdmp::error(mdmp::format("%s:%zu:%zu: not valid JSON", path.c_str(), line, col));
+    } catch (const json::exception & e) { // a number out of range (out_of_range.406)
+        throw mdmp::error(mdmp::format("%s: not valid JSON: %s", path.c_str(), e.what()));
     }
     std::string folder = std::filesystem::path(path).parent_path().string();
     return read_script_json(j, path, folder, scale);

@@ -1,6 +1,7 @@
 #include "engine/motion/retarget.h"
 
 #include "engine/core/error.h"
+#include "engine/core/size-limits.h"
 
 #include <nlohmann/json.hpp>
 
@@ -20,11 +21,14 @@ joint_map parse_joint_map(const std::string & text, const std::string & where) {
     } catch (const std::exception & e) {
         fail("%s: joint map is not valid JSON: %s", where.c_str(), e.what());
     }
+    if (!j.is_object()) fail("%s: a joint map is a JSON object", where.c_str());
+    for (const char * key : {"name", "description"})
+        if (j.contains(key) && !j[key].is_string()) fail("%s: '%s' must be a string", where.c_str(), key);
     joint_map m;
     m.name = j.value("name", where);
     m.description = j.value("description", "");
     if (j.contains("scale_to_m")) {
-        if (!j["scale_to_m"].is_number() || !(j["scale_to_m"].get<double>() > 0)) fail("%s: 'scale_to_m' must be a positive number", where.c_str());
+        if (!j["scale_to_m"].is_number() || !(j["scale_to_m"].get<double>() > 0) || !std::isfinite(j["scale_to_m"].get<double>())) fail("%s: 'scale_to_m' must be a positive number", where.c_str());
         m.scale_to_m = j["scale_to_m"].get<double>();
     }
     if (!j.contains("joints") || !j["joints"].is_object()) fail("%s: joint map needs a 'joints' object", where.c_str());
@@ -122,7 +126,10 @@ retargeted retarget_bvh(const bvh_motion & m, const joint_map & map, double fps,
     const double src_fps = m.fps();
     r.fps = fps > 0 ? fps : src_fps;
     const double duration = (m.frames - 1) / src_fps;
-    r.frames = std::max(1, int(std::floor(duration * r.fps + 1e-9)) + 1);
+    const double frames = std::floor(duration * r.fps + 1e-9) + 1;
+    if (!(frames <= double(limits::max_motion_frames)))
+        fail("%s: %d frames at %g fps are %.0f frames at %g fps, more than %lld", where.c_str(), m.frames, src_fps, frames, r.fps, (long long) limits::max_motion_frames);
+    r.frames = std::max(1, int(frames));
     r.positions.resize(size_t(r.frames) * J * 3);
     for (int k = 0; k < r.frames; ++k) {
         const double s = k / r.fps * src_fps;

@@ -221,3 +221,12 @@ TEST(ScriptJson, PanelBodies) {
     j["panels"] = json::array({{{"body", {{"model", "procedural"}, {"bone-map", "m.json"}}}}});
     EXPECT_NE(error_of(j).find("/panels/0/body/bone-map"), std::string::npos) << error_of(j);
 }
+
+// Inputs fuzz_script found crashing (tests/fuzz/regressions/script/): a number beyond double's range
+// escaped as nlohmann's out_of_range instead of a one-line error.
+TEST(ScriptJson, FuzzRegressions) {
+    mdmp::test::replay_fuzz_regressions("script", [](const std::string & bytes, const std::string & name) {
+        mdmp::script::read_script_text(bytes, "/nonexistent/" + name);
+    });
+    mdmp::test::expect_error([] { mdmp::script::read_script_text("[1e999999]", "big.json"); }, {"big.json", "not valid JSON", "number overflow"});
+}
