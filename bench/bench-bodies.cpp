@@ -2,7 +2,7 @@
 // in process, against the same tracks as skeletons: frames/s (render + readback, after 3 warm-up frames)
 // and the cost per body. Zones off, so the difference is the bodies (docs/benchmarks.md).
 //
-//   mdmp_bench_bodies [--frames 196] [--width 1280] [--height 720] [--msaa 4] [--model PATH|procedural]
+//   mdmp_bench_bodies [--frames 196] [--width 1280] [--height 720] [--msaa 4] [--fxaa 0|1] [--model PATH|procedural]
 #include "engine/body/procedural-body.h"
 #include "engine/body/rig-loader.h"
 #include "engine/core/error.h"
@@ -43,6 +43,7 @@ int main(int argc, char ** argv) {
             else if (k == "--width") ro.width = int_arg(k, v);
             else if (k == "--height") ro.height = int_arg(k, v);
             else if (k == "--msaa") ro.msaa = int_arg(k, v);
+            else if (k == "--fxaa") ro.fxaa = v != "0";
             else if (k == "--model") models = {v};
             else fail("unknown option %s", k.c_str());
         }

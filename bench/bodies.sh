@@ -13,7 +13,9 @@ for a in "$@"; do
   esac
 done
 unset DISPLAY WAYLAND_DISPLAY
-for msaa in 4 2; do
-  echo "== MSAA $msaa"
-  "$build/render/mdmp_bench_bodies" --frames "$frames" --msaa "$msaa"
+# 1 sample + FXAA: what sequences and videos get on a software renderer; 4: the default on a GPU.
+for aa in "1 1" "4 0"; do
+  set -- $aa
+  echo "== MSAA $1, FXAA $2"
+  "$build/render/mdmp_bench_bodies" --frames "$frames" --msaa "$1" --fxaa "$2"
 done

@@ -496,6 +496,8 @@ void renderer::apply_fxaa(const scene & s, const mat4 & vp) {
         for (int k = 0; k < 8; ++k)
             pts.push_back(transform_point(d.model, {k & 1 ? m.hi[0] : m.lo[0], k & 2 ? m.hi[1] : m.lo[1], k & 4 ? m.hi[2] : m.lo[2]}));
     }
+    for (const body_draw & b : s.bodies) // skinned bodies: their world-space bounds
+        for (int k = 0; k < 8; ++k) pts.push_back({k & 1 ? b.hi[0] : b.lo[0], k & 2 ? b.hi[1] : b.lo[1], k & 4 ? b.hi[2] : b.lo[2]});
     const std::array<int, 4> r = pts.empty() ? std::array<int, 4>{0, 0, 0, 0} : screen_rect(pts, vp, t_.width, t_.height);
     gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, composited_fbo());
     gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t_.fbo_post.id());
