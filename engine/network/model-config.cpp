@@ -5,6 +5,9 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
 
 namespace mdmp {
 
@@ -16,10 +19,31 @@ static T field(const json & j, const char * key, const std::string & where, bool
         if (required) fail("%s: mdmp.config: missing field '%s'", where.c_str(), key);
         return def;
     }
-    try {
-        return j.at(key).get<T>();
-    } catch (const std::exception &) {
-        fail("%s: mdmp.config: field '%s' has the wrong type (%s)", where.c_str(), key, j.at(key).dump().c_str());
+    const json & v = j.at(key);
+    // nlohmann converts numbers with a plain cast, undefined beyond the target's range (found by fuzz_model_config):
+    // numbers are range-checked here first, and integers must be whole.
+    if constexpr (std::is_arithmetic_v<T> && !std::is_same_v<T, bool>) {
+        if (!v.is_number()) fail("%s: mdmp.config: field '%s' has the wrong type (%s)", where.c_str(), key, v.dump().c_str());
+        const double x = v.get<double>();
+        const bool whole = std::is_floating_point_v<T> || v.is_number_integer() || x == std::floor(x);
+        const bool in_range = std::isfinite(x) && x >= double(std::numeric_limits<T>::lowest()) && x <= double(std::numeric_limits<T>::max());
+        if (!whole || !in_range)
+            fail("%s: mdmp.config: field '%s' = %s is not %s", where.c_str(), key, v.dump().c_str(),
+                 std::is_floating_point_v<T> ? "a finite number in range" : "an integer in range");
+        if constexpr (std::is_integral_v<T>) {
+            if (v.is_number_integer()) { // exact beyond 2^53, where the double above rounds
+                if (v.is_number_unsigned() ? v.get<uint64_t>() > uint64_t(std::numeric_limits<T>::max()) : false)
+                    fail("%s: mdmp.config: field '%s' = %s is not an integer in range", where.c_str(), key, v.dump().c_str());
+                return T(v.get<int64_t>());
+            }
+        }
+        return T(x);
+    } else {
+        try {
+            return v.get<T>();
+        } catch (const std::exception &) {
+            fail("%s: mdmp.config: field '%s' has the wrong type (%s)", where.c_str(), key, v.dump().c_str());
+        }
     }
 }
 

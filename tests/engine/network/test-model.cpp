@@ -183,4 +183,22 @@ TEST(ModelLoad, ConfigSizesBeyondTheMaximaAreRefused) {
     auto j = e.config();
     j["fps"] = -1;
     expect_error([&] { parse_model_config(j.dump(), "fps.safetensors"); }, {"fps.safetensors", "fps must be"});
+    // Numbers beyond the field's type, and fractions for integers, are refused before any conversion.
+    for (const nlohmann::json & bad : {nlohmann::json(2.2e68), nlohmann::json(1e10), nlohmann::json(12.5), nlohmann::json(-3e9)}) {
+        auto k = e.config();
+        k["n_frames"] = bad;
+        expect_error([&] { parse_model_config(k.dump(), "n.safetensors"); }, {"n.safetensors", "n_frames", "integer in range"});
+    }
+    auto f = e.config();
+    f["cond_mask_prob"] = 1e300;
+    expect_error([&] { parse_model_config(f.dump(), "p.safetensors"); }, {"p.safetensors", "cond_mask_prob", "finite number in range"});
+    auto w = e.config();
+    w["n_frames"] = 64.0; // a whole number written as a float is the integer
+    EXPECT_EQ(parse_model_config(w.dump(), "w.safetensors").n_frames, 64);
+}
+
+// Inputs fuzz_model_config found crashing (tests/fuzz/regressions/model-config/): a float beyond int's
+// range converted by nlohmann with a plain cast (UBSan).
+TEST(ModelLoad, FuzzRegressions) {
+    replay_fuzz_regressions("model-config", [](const std::string & bytes, const std::string & name) { parse_model_config(bytes, name); });
 }
