@@ -161,7 +161,7 @@ if(MDMP_TSAN AND TARGET mdmp_viewer_core)
     viewer/test-predict-session.cpp
     viewer/test-ui-script.cpp
     support/demo-clip.cpp)
-  target_link_libraries(mdmp_tsan_tests PRIVATE mdmp_viewer_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_link_libraries(mdmp_tsan_tests PRIVATE opencv_imgcodecs opencv_videoio mdmp_viewer_core GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(mdmp_tsan_tests PRIVATE
     MDMP_FIXTURES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
     MDMP_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/render/golden"
