@@ -34,33 +34,25 @@ else()
   message(STATUS "assimp not found (libassimp-dev): bodies are procedural only")
 endif()
 
-# Bone maps of rigged bodies (assets/bodies/*.json), compiled in like the joint maps below.
-file(GLOB MDMP_BONE_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/bodies/*.json)
-set(BONE_MAPS_CPP "// Generated from assets/bodies/*.json at configure time.\nnamespace mdmp::body {\nextern const char * const builtin_bone_maps_json[] = {\n")
-foreach(f ${MDMP_BONE_MAP_FILES})
-  file(READ ${f} content)
-  string(APPEND BONE_MAPS_CPP "R\"mdmpmap(${content})mdmpmap\",\n")
-endforeach()
-list(LENGTH MDMP_BONE_MAP_FILES n_bone_maps)
-# Editing a map re-runs the configure step, which regenerates the embedded maps.
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${MDMP_BONE_MAP_FILES})
-string(APPEND BONE_MAPS_CPP "};\nextern const int builtin_bone_maps_count = ${n_bone_maps};\n}\n")
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp.in "${BONE_MAPS_CPP}")
-configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp COPYONLY)
-target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin-bone-maps.cpp)
-
-# Joint maps from assets/maps are compiled in, so retargeting needs no files at run time.
-file(GLOB MDMP_MAP_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/maps/*.json)
-set(MAPS_CPP "// Generated from assets/maps/*.json at configure time.\nnamespace mdmp {\nextern const char * const builtin_maps_json[] = {\n")
-foreach(f ${MDMP_MAP_FILES})
-  file(READ ${f} content)
-  string(APPEND MAPS_CPP "R\"mdmpmap(${content})mdmpmap\",\n")
-endforeach()
-list(LENGTH MDMP_MAP_FILES n_maps)
-string(APPEND MAPS_CPP "};\nextern const int builtin_maps_count = ${n_maps};\n}\n")
-file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp.in "${MAPS_CPP}")
-configure_file(${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp COPYONLY)
-target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/builtin-maps.cpp motion/retarget.cpp)
+# JSON assets compiled in as raw strings, so the program needs no files at run time: every
+# assets/FOLDER/*.json becomes NS::ARRAY[] and NS::COUNT in OUT.cpp. Editing one re-runs the configure step.
+function(mdmp_embed_json folder ns array count out)
+  file(GLOB files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/${folder}/*.json)
+  set(cpp "// Generated from assets/${folder}/*.json at configure time.\nnamespace ${ns} {\nextern const char * const ${array}[] = {\n")
+  foreach(f ${files})
+    file(READ ${f} content)
+    string(APPEND cpp "R\"mdmpmap(${content})mdmpmap\",\n")
+  endforeach()
+  list(LENGTH files n)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${files})
+  string(APPEND cpp "};\nextern const int ${count} = ${n};\n}\n")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${out}.cpp.in "${cpp}")
+  configure_file(${CMAKE_CURRENT_BINARY_DIR}/${out}.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/${out}.cpp COPYONLY)
+  target_sources(mdmp_engine PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/${out}.cpp)
+endfunction()
+mdmp_embed_json(bodies mdmp::body builtin_bone_maps_json builtin_bone_maps_count builtin-bone-maps) # bone maps of rigged bodies
+mdmp_embed_json(maps mdmp builtin_maps_json builtin_maps_count builtin-maps)                        # joint maps for retargeting
+target_sources(mdmp_engine PRIVATE motion/retarget.cpp)
 
 # The default model (assets/models/mdmp-cmu22-small.md) and the GloVe vocabulary are compiled into the
 # engine with .incbin, so every target (mdmp, tests, benchmarks, later the viewer) runs without files.
