@@ -86,7 +86,8 @@ std::string encode_zone_calibration(const zone_calibration & c) {
     nlohmann::ordered_json gs = nlohmann::ordered_json::array();
     for (size_t g = 0; g < c.groups.size(); ++g) {
         std::vector<double> s;
-        for (double v : c.scale[g]) s.push_back(std::isfinite(v) ? std::round(v * 1e4) / 1e4 : 1e30);
+        // Rounded up: a stored scale below the fitted quantile would drop the scores at the quantile out of the zone.
+        for (double v : c.scale[g]) s.push_back(std::isfinite(v) ? std::ceil(v * 1e4) / 1e4 : 1e30);
         gs.push_back({{"name", c.groups[g].name}, {"joints", c.groups[g].joints}, {"scale", s}});
     }
     j["groups"] = gs;
