@@ -4,7 +4,7 @@ add_library(mdmp_engine STATIC
   network/forward.cpp network/gemm.cpp network/gemm-backend.cpp network/gemm-onednn.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
-  prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
+  prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/prefix-join.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
   body/body-pose.cpp body/body-rig.cpp body/bone-map.cpp body/procedural-body.cpp body/rig-loader.cpp body/mesh-export.cpp
   evaluation/calibration.cpp evaluation/coverage.cpp evaluation/dataset.cpp evaluation/eval-items.cpp evaluation/horizon-metrics.cpp evaluation/item-metrics.cpp evaluation/item-record.cpp evaluation/npss.cpp evaluation/report.cpp evaluation/sparsification.cpp
 )

@@ -33,6 +33,7 @@ add_executable(mdmp_tests
   engine/prediction/test-metrics.cpp
   engine/prediction/test-pipeline.cpp
   engine/prediction/test-prediction.cpp
+  engine/prediction/test-prefix-join.cpp
   engine/prediction/test-results.cpp
   engine/prediction/test-shipped-model.cpp
   engine/prediction/test-text-encoder.cpp

@@ -149,6 +149,7 @@ item_record evaluate_item(const mdmp_model & m, thread_pool & pool, const glove_
         req.reps = o.reps;
         req.seed = o.seed + index;
         req.observed_prefix = o.observed_prefix;
+        req.prefix_fade_frames = o.prefix_fade_frames;
         req.input_name = it.id;
         req.guidance = o.guidance;
         if (cond == "text") {

@@ -11,6 +11,7 @@
 #include "engine/core/thread-pool.h"
 #include "engine/evaluation/eval-items.h"
 #include "engine/evaluation/item-record.h"
+#include "engine/prediction/prefix-join.h"
 #include "engine/prediction/results.h"
 #include "engine/prediction/text-encoder.h"
 
@@ -35,6 +36,7 @@ struct eval_options {
     uint64_t seed = 10;              // item i uses seed + i (as tools/train/evaluate.py)
     bool ablation = true;            // also motion only (text masked, guidance 1)
     bool observed_prefix = true;     // as mdmp predict
+    int prefix_fade_frames = default_prefix_fade_frames; // as mdmp predict --prefix-fade
     float guidance = -1;             // < 0: the model's
 };
 

@@ -3,6 +3,7 @@
 #include "engine/core/error.h"
 #include "engine/motion/humanml.h"
 #include "engine/prediction/metrics.h"
+#include "engine/prediction/prefix-join.h"
 #include "engine/core/sha256.h"
 #include "engine/motion/skeleton.h"
 #include "engine/prediction/uncertainty.h"
@@ -37,6 +38,7 @@ void check_prediction_request(const mdmp_model & model, const prediction_request
     const std::string & where = req.input_name.empty() ? std::string("input motion") : req.input_name;
     if (R < 1) fail("reps must be at least 1, got %d", R);
     if (P < 1 || P >= N) fail("prefix of %d frames outside [1, %d) for this model", P, N);
+    if (req.prefix_fade_frames < 0) fail("prefix fade of %d frames is negative", req.prefix_fade_frames);
     if (G < 1 || req.motion.size() != size_t(G) * F) fail("%s: expected [frames, %d] features, got %zu values", where.c_str(), F, req.motion.size());
     if (G < P) fail("%s: %d frames is shorter than the %d-frame prefix (%.2f s at %g fps)", where.c_str(), G, P, P / double(c.fps), double(c.fps));
     for (size_t i = 0; i < req.motion.size(); ++i)
@@ -106,9 +108,10 @@ prediction_results run_prediction(const mdmp_model & model, thread_pool & pool, 
     r.pred_features = std::move(s.sample);
     humanml::denormalize(r.pred_features, model.mean, model.std);
     r.prefix_source = req.observed_prefix ? "observed" : "reconstructed";
-    if (req.observed_prefix)
-        for (int k = 0; k < R; ++k)
-            std::copy(req.motion.begin(), req.motion.begin() + size_t(P) * F, r.pred_features.begin() + size_t(k) * N * F);
+    if (req.observed_prefix) {
+        join_observed_prefix(r.pred_features, R, N, F, req.motion, pose_channels_join(c.representation.c_str(), F, P, req.prefix_fade_frames));
+        r.prefix_fade_frames = req.prefix_fade_frames;
+    }
     r.pred_xyz = features_to_xyz(c, r.pred_features.data(), R, N);
     r.gt_frames = G_used;
     r.gt_features.assign(req.motion.begin(), req.motion.begin() + size_t(G_used) * F);

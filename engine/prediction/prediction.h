@@ -2,6 +2,7 @@
 // their uncertainty indices and, when the input continues past the prefix, MPJPE by horizon.
 #pragma once
 #include "engine/network/model.h"
+#include "engine/prediction/prefix-join.h"
 #include "engine/prediction/results.h"
 #include "engine/diffusion/sampler.h"
 
@@ -27,6 +28,9 @@ struct prediction_request {
     // from the observed pose and place. Off: the model's reconstruction of those frames, as upstream
     // (whose root drift over the prefix then moves the whole future). On by default, as in `mdmp predict`.
     bool observed_prefix = true;
+    // With the observed prefix: the frames over which the future's pose is shifted to continue the last
+    // observed frame (engine/prediction/prefix-join.h); 0 leaves the future exactly as sampled.
+    int prefix_fade_frames = default_prefix_fade_frames;
     std::string input_name;         // stored with the results
     // The network's GEMM library and precision (`mdmp predict --gemm/--precision`); the engine's default
     // unless set. automatic: oneDNN where it has AVX-512 kernels, else OpenBLAS.

@@ -25,6 +25,7 @@ std::string prediction_results::meta_json() const {
         {"reps", reps}, {"frames", frames}, {"prefix_frames", prefix_frames}, {"fps", fps}, {"text", text}, {"seed", seed},
         {"guidance", guidance}, {"noise", noise_kind}, {"input", input}, {"uncertainty", unc}, {"prefix", prefix_source},
     };
+    if (prefix_source == "observed") j["prefix_fade_frames"] = prefix_fade_frames;
     return j.dump();
 }
 
@@ -131,6 +132,7 @@ prediction_results read_results(const npz_file & z) {
     r.noise_kind = meta.value("noise", "");
     r.input = meta.value("input", "");
     r.prefix_source = meta.value("prefix", "");
+    r.prefix_fade_frames = meta.value("prefix_fade_frames", 0);
     return r;
 }
 

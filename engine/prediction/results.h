@@ -24,6 +24,7 @@ struct prediction_results {
     // Frames < P of pred_*: "observed" (the input, pasted after sampling) or "reconstructed" (the model's
     // own output there, as upstream); "" in files that predate the field.
     std::string prefix_source;
+    int prefix_fade_frames = 0;   // observed prefix: frames over which the future was shifted to continue it
 
     std::vector<float> pred_xyz;      // [R, N, 22, 3]
     std::vector<float> pred_features; // [R, N, F]

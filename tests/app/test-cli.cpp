@@ -72,7 +72,22 @@ TEST(Cli, PredictEndToEnd) {
     prediction_results rec = read_results(d.file("r3.npz"));
     EXPECT_EQ(rec.prefix_source, "reconstructed");
     EXPECT_GT(max_abs_diff(rec.pred_features.data(), f.data(), PF), 1e-3f) << "the model's reconstruction is not the input";
-    EXPECT_TRUE(std::equal(rec.pred_features.begin() + PF, rec.pred_features.begin() + NF, res.pred_features.begin() + PF));
+    // The joined future is shifted over its first 40 frames (--prefix-fade) and is the sample's own after them.
+    const size_t FADED = size_t(50 + 40) * 263;
+    EXPECT_TRUE(std::equal(rec.pred_features.begin() + FADED, rec.pred_features.begin() + NF, res.pred_features.begin() + FADED));
+    EXPECT_FALSE(std::equal(rec.pred_features.begin() + PF, rec.pred_features.begin() + FADED, res.pred_features.begin() + PF));
+    r = run(d, "predict --model " + model + " " + d.file("in.npy") + " --reps 3 --seed 4 --text 'a person walks' --prefix-fade 0 --out " + d.file("r4.npz"));
+    ASSERT_EQ(r.code, 0) << r.err;
+    const prediction_results unshifted = read_results(d.file("r4.npz"));
+    EXPECT_EQ(unshifted.prefix_fade_frames, 0);
+    EXPECT_EQ(res.prefix_fade_frames, 40);
+    for (int k = 0; k < 3; ++k) {
+        EXPECT_TRUE(std::equal(rec.pred_features.begin() + k * NF + PF, rec.pred_features.begin() + (k + 1) * NF,
+                               unshifted.pred_features.begin() + k * NF + PF)) << "--prefix-fade 0: the future as sampled, rep " << k;
+        EXPECT_TRUE(std::equal(f.begin(), f.begin() + PF, unshifted.pred_features.begin() + k * NF)) << "rep " << k;
+    }
+    r = run(d, "predict --model " + model + " " + d.file("in.npy") + " --reconstructed-prefix --prefix-fade 10 --out " + d.file("r5.npz"));
+    EXPECT_EQ(r.code, 2) << "--prefix-fade joins the observed prefix, which --reconstructed-prefix drops";
     r = run(d, "info " + model);
     EXPECT_EQ(r.code, 0);
     EXPECT_NE(r.out.find("learned"), std::string::npos) << r.out;
