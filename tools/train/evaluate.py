@@ -68,9 +68,12 @@ def main(argv=None):
     ap.add_argument("--json", default="")
     ap.add_argument("--engine", default="", help="path of the mdmp binary: predict with it instead of the PyTorch reference")
     ap.add_argument("--reconstructed-prefix", action="store_true", help="score the model's own prefix frames (upstream); default: observed")
+    ap.add_argument("--split", choices=("test", "val"), default="test", help="which split's clips (choose settings on val, report on test)")
+    ap.add_argument("--guidance", type=float, default=-1.0, help="guidance of the text pass (default: the model's)")
     ap.add_argument("--every", type=int, default=1, help="use every k-th test clip")
     ap.add_argument("--window", choices=("first", "random"), default="first",
                     help="which window of a clip: its first, or one at a random start (upstream's crop)")
+    ap.add_argument("--prefix-fade", type=int, default=-1, help="--engine: mdmp predict's --prefix-fade (default: mdmp's)")
     ap.add_argument("--skip-ablation", action="store_true", help="motion + text only (half the time; no motion-only column)")
     a = ap.parse_args(argv)
     tmp = tempfile.mkdtemp(prefix="mdmp-eval-")
@@ -82,7 +85,7 @@ def main(argv=None):
     enc = glove_reference.read_vocab(os.path.join(ROOT, "assets", "text", "glove-100d.vocab"))
     d = dict(np.load(a.data))  # an NpzFile would re-read (and decompress) an array at every access
     off = d["offsets"]
-    clips = [k for k in range(len(off) - 1) if d["split"][k] == "test" and off[k + 1] - off[k] >= P + 10]
+    clips = [k for k in range(len(off) - 1) if d["split"][k] == a.split and off[k + 1] - off[k] >= P + 10]
     clips = clips[::a.every]
     if a.limit:
         clips = clips[:a.limit]
@@ -99,6 +102,7 @@ def main(argv=None):
         if local:
             accumulate(res[key + "_local"], *humanml_ref.mpjpe_by_horizon(root_relative(pred), root_relative(gt), P, 20, HORIZONS))
 
+    steps_pred, steps_gt = [], []
     t0 = time.time()
     for n, k in enumerate(clips):
         n_k = off[k + 1] - off[k]
@@ -115,7 +119,7 @@ def main(argv=None):
         motion = np.zeros((N, F), np.float32)
         motion[:G] = (feats - mean) / std
         text = glove_reference.encode(str(d["text"][k]), *enc)[0].astype(np.float32)
-        passes = (("model_text", text, cfg["guidance"]), ("model_motion_only", None, 1.0))
+        passes = (("model_text", text, cfg["guidance"] if a.guidance < 0 else a.guidance), ("model_motion_only", None, 1.0))
         for key, te, g in passes[:1] if a.skip_ablation else passes:
             if a.engine:
                 np.save(os.path.join(tmp, "in.npy"), feats.astype(np.float32))
@@ -125,6 +129,8 @@ def main(argv=None):
                     cmd += ["--text", str(d["text"][k])]
                 if a.reconstructed_prefix:
                     cmd += ["--reconstructed-prefix"]
+                elif a.prefix_fade >= 0:
+                    cmd += ["--prefix-fade", str(a.prefix_fade)]
                 subprocess.run(cmd, check=True, capture_output=True)
                 xyz = np.load(os.path.join(tmp, "r.npz"))["pred_xyz"]
             else:
@@ -135,6 +141,10 @@ def main(argv=None):
                     pred[:, :P] = feats[:P]
                 xyz = np.stack([humanml_ref.recover_from_ric_np(p) for p in pred])
             score(key, xyz, gt, local=key == "model_text")
+            if key == "model_text" and G > P:
+                # The boundary: the mean joint step from the last observed frame to the first predicted one.
+                steps_pred.append(float(np.linalg.norm(xyz[:, P] - xyz[:, P - 1], axis=-1).mean()))
+                steps_gt.append(float(np.linalg.norm(gt[P] - gt[P - 1], axis=-1).mean()))
             if key == "model_text":
                 score("model_text_mean_pose", xyz.mean(0)[None], gt)
                 per_rep = [humanml_ref.mpjpe_by_horizon(x[None], gt, P, 20, HORIZONS) for x in xyz]
@@ -148,9 +158,14 @@ def main(argv=None):
     print("horizon  " + "  ".join("%9s" % short[k] for k in table) + "   clips")
     for h in sorted({h for v in table.values() for h in v}, key=float):
         print("%5s s  " % h + "  ".join("%9.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table) + "   %5d" % table["zero_velocity"][h][1])
+    boundary = {"pred_mm": 1000 * float(np.mean(steps_pred)), "gt_mm": 1000 * float(np.mean(steps_gt)),
+                "ratio": float(np.mean(steps_pred) / np.mean(steps_gt))} if steps_gt else {}
+    if boundary:
+        print("boundary step (frame %d to %d, mean over joints, windows and repetitions): predicted %.1f mm, ground truth %.1f mm, ratio %.2f"
+              % (P - 1, P, boundary["pred_mm"], boundary["gt_mm"], boundary["ratio"]))
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"model": a.model, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
+            json.dump({"model": a.model, "split": a.split, "guidance": cfg["guidance"] if a.guidance < 0 else a.guidance, "boundary_step": boundary, "prefix_fade": a.prefix_fade, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
                        "engine": "mdmp" if a.engine else "pytorch", "seconds": round(time.time() - t0), "mpjpe_mm": table}, f, indent=1)
 
 

@@ -5,12 +5,17 @@ train split (HumanML3D's cal_mean_variance: the std of each feature group replac
 
     /usr/bin/python3 tools/train/prepare_cmu22.py --corpus ../shared/data/cmu22 -o /tmp/mdmp-train/cmu22-features.npz
 
+With --mirror every train clip is added a second time mirrored left/right (x negated, left and right
+joints swapped, "left" and "right" swapped in its text; id + "_M"), as HumanML3D mirrors its clips.
+Mean/Std then cover both, as HumanML3D's do.
+
 Output (np.savez): features float32 [sum(T_k - 1), 263], offsets int64 [n + 1], split, text, id
 (unicode [n]), mean, std float32 [263].
 """
 import argparse
 import json
 import os
+import re
 import sys
 import time
 
@@ -20,6 +25,8 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path[:0] = [os.path.join(HERE, ".."), os.path.join(HERE, "..", "reference")]
 import humanml_ref  # noqa: E402
 
+# Left/right joint pairs of the 22 SMPL joints (humanml_ref.JOINT_NAMES).
+MIRROR_PAIRS = [(1, 2), (4, 5), (7, 8), (10, 11), (13, 14), (16, 17), (18, 19), (20, 21)]
 GROUPS = [(0, 1), (1, 3), (3, 4), (4, 67), (67, 193), (193, 259), (259, 263)]
 
 
@@ -30,10 +37,25 @@ def group_std(std):
     return std
 
 
+def mirrored(clip):
+    """The clip seen in a mirror: x negated, left and right joints swapped. [T, 22, 3]."""
+    m = clip.copy()
+    m[..., 0] *= -1
+    for l, r in MIRROR_PAIRS:
+        m[:, [l, r]] = m[:, [r, l]]
+    return m
+
+
+def mirrored_text(text):
+    swap = {"left": "right", "right": "left", "Left": "Right", "Right": "Left", "LEFT": "RIGHT", "RIGHT": "LEFT"}
+    return re.sub(r"left|right|Left|Right|LEFT|RIGHT", lambda w: swap[w.group(0)], text)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--corpus", default=os.path.join(HERE, "..", "..", "..", "shared", "data", "cmu22"))
     ap.add_argument("-o", "--out", required=True)
+    ap.add_argument("--mirror", action="store_true", help="add every train clip mirrored left/right")
     ap.add_argument("--limit", type=int, default=0, help="first N clips only (smoke tests)")
     a = ap.parse_args(argv)
     try:
@@ -53,6 +75,13 @@ def main(argv=None):
         split.append(index[k]["split"])
         text.append(index[k]["text"])
         ids.append(index[k]["id"])
+        if a.mirror and index[k]["split"] == "train":
+            f = humanml_ref.features_from_positions(mirrored(clip)).astype(np.float32)
+            feats.append(f)
+            offsets.append(offsets[-1] + len(f))
+            split.append("train")
+            text.append(mirrored_text(index[k]["text"]))
+            ids.append(index[k]["id"] + "_M")
     features = np.concatenate(feats)
     train = np.concatenate([f for f, s in zip(feats, split) if s == "train"] or [features])
     mean = train.mean(axis=0).astype(np.float32)
@@ -63,7 +92,7 @@ def main(argv=None):
     np.savez(tmp, features=features, offsets=np.asarray(offsets, np.int64), split=np.asarray(split), text=np.asarray(text),
              id=np.asarray(ids), mean=mean, std=std)
     os.replace(tmp, a.out)
-    print("%s: %d clips, %d feature frames, %.0f s" % (a.out, n, len(features), time.time() - t0))
+    print("%s: %d clips, %d feature frames, %.0f s" % (a.out, len(ids), len(features), time.time() - t0))
 
 
 if __name__ == "__main__":

@@ -74,7 +74,22 @@ class Windows:
         return torch.from_numpy(x), torch.from_numpy(mask), torch.from_numpy(te)
 
 
-def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, root_weight=1.0):
+POSE = slice(3, 193)  # root height, joint positions and rotations: channels whose change per frame is motion
+
+
+def velocity_loss(x0, x0_hat, mask, prefix, boundary_weight):
+    """MSE of the per-frame change of the pose channels (MDM's velocity loss, in feature space), over
+    pairs of valid frames; the pair (prefix - 1, prefix), where the prediction meets the observed
+    motion, weighted by boundary_weight."""
+    d = (x0[:, 1:, POSE] - x0[:, :-1, POSE]) - (x0_hat[:, 1:, POSE] - x0_hat[:, :-1, POSE])
+    w = (mask[:, 1:] * mask[:, :-1]).clone()
+    if 0 < prefix < x0.shape[1]:
+        w[:, prefix - 1] *= boundary_weight
+    return (d ** 2 * w.unsqueeze(-1)).sum() / (w.sum() * d.shape[-1]).clamp(min=1)
+
+
+def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, root_weight=1.0, vel_weight=0.0, prefix=50,
+           boundary_weight=1.0):
     ab = torch.from_numpy(sched.alphas_cumprod)[t].float().view(-1, 1, 1)
     xt = ab.sqrt() * x0 + (1 - ab).sqrt() * noise
     out = model(xt, t, x0, te, keep)
@@ -88,6 +103,8 @@ def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, 
     w = torch.ones(F, device=x0.device)
     w[:4] = root_weight
     fit = (err * w).sum() / (m.sum() * w.sum())
+    if vel_weight > 0:
+        fit = fit + vel_weight * velocity_loss(x0, x0_hat, mask, prefix, boundary_weight)
     if not lv:
         return fit, mse, torch.zeros(())
     # Variational term with the mean detached (upstream's hybrid loss), in bits, mean over elements.
@@ -145,9 +162,16 @@ def main(argv=None):
     ap.add_argument("--resume", default="", help="continue from a --checkpoint file")
     ap.add_argument("--init", default="", help="start from the weights of a --checkpoint file (fresh optimiser and schedule: fine-tuning)")
     ap.add_argument("--root-weight", type=float, default=1.0, help="loss weight of the root channels 0..3 (1: the paper's plain MSE)")
+    ap.add_argument("--init-model", default="",
+                    help="start from a model file's weights and normalisation (fresh optimiser and schedule: fine-tuning)")
+    ap.add_argument("--vel-weight", type=float, default=0.0, help="weight of the velocity loss on the pose channels (0: the paper's plain MSE)")
+    ap.add_argument("--boundary-weight", type=float, default=1.0,
+                    help="velocity loss: weight of the step from the last observed frame to the first predicted one")
+    ap.add_argument("--ema", type=float, default=0.0, help="exponential moving average of the weights with this decay (0: off); "
+                    "the average is what is validated and written")
     a = ap.parse_args(argv)
-    if a.resume and a.init:
-        ap.error("--resume continues a run and --init starts a new one from its weights: give one of them")
+    if sum(bool(x) for x in (a.resume, a.init, a.init_model)) > 1:
+        ap.error("--resume continues a run, --init and --init-model start a new one from weights: give one of them")
     if a.vb_weight < 0:
         a.vb_weight = 50 / 1000.0
 
@@ -158,12 +182,32 @@ def main(argv=None):
         torch.set_num_threads(os.cpu_count())
         torch.use_deterministic_algorithms(True)
     data = dict(np.load(a.data))
+    init_tensors = None
+    if a.init_model:
+        # The network only knows the normalisation it was trained with: keep it.
+        import mdmp_format
+        init_config, init_tensors = mdmp_format.read_model(a.init_model)
+        for key in ("latent_dim", "num_layers", "num_heads", "ff_size", "n_frames", "prefix_frames", "learned_variance"):
+            if init_config[key] != {"latent_dim": a.latent, "num_layers": a.layers, "num_heads": a.heads, "ff_size": a.ff, "n_frames": a.frames,
+                                    "prefix_frames": a.prefix, "learned_variance": bool(a.lv)}[key]:
+                sys.exit("train: error: %s: %s is %s, the run asks for another (give the same sizes)" % (a.init_model, key, init_config[key]))
+        data["mean"], data["std"] = init_tensors["normalization.mean"], init_tensors["normalization.std"]
     encoder = glove_reference.read_vocab(os.path.join(ROOT, "assets", "text", "glove-100d.vocab"))
     train = Windows(data, "train", a.frames, a.prefix + 10, encoder, rng)
     val = Windows(data, "val", a.frames, a.prefix + 10, encoder, np.random.default_rng(a.seed + 1))
     config = make_config(a)
     model = mdmp_ref.build_model(config, seed=a.seed).to(device)
+    if init_tensors is not None:
+        model.load_tensors(init_tensors)
+        print("initialised from %s (weights and normalisation)" % a.init_model, flush=True)
     model.train()
+    ema = None
+    if a.ema > 0:
+        ema = mdmp_ref.build_model(config, seed=a.seed).to(device)
+        ema.load_state_dict(model.state_dict())
+        ema.eval()
+        for p in ema.parameters():
+            p.requires_grad_(False)
     diff = diffusion_ref.Diffusion(config)
     sched = diff.schedule
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.0)
@@ -181,6 +225,8 @@ def main(argv=None):
         ck = torch.load(a.resume, map_location=device)
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["opt"])
+        if ema is not None:
+            ema.load_state_dict(ck["ema"] if "ema" in ck else ck["model"])
         step, done_s = ck["step"], ck["seconds"]
         rng = np.random.default_rng(ck["seed"] + step)
         train.rng = rng
@@ -195,7 +241,7 @@ def main(argv=None):
     def save_checkpoint():
         if a.checkpoint:
             tmp = a.checkpoint + ".tmp"
-            torch.save({"model": model.state_dict(), "opt": opt.state_dict(), "step": step, "seconds": time.time() - t0, "seed": a.seed,
+            torch.save({"model": model.state_dict(), "ema": ema.state_dict() if ema is not None else None, "opt": opt.state_dict(), "step": step, "seconds": time.time() - t0, "seed": a.seed,
                         "config": config}, tmp)
             os.replace(tmp, a.checkpoint)
 
@@ -208,7 +254,8 @@ def main(argv=None):
         keep = torch.from_numpy((rng.random(a.batch) >= a.cond_mask_prob).astype(np.float32)).to(device)
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
         noise = torch.randn(x0.shape, device=device)
-        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight)
+        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight, a.vel_weight, a.prefix,
+                               a.boundary_weight)
         for g in opt.param_groups:
             g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
@@ -216,12 +263,18 @@ def main(argv=None):
         if a.clip > 0:
             torch.nn.utils.clip_grad_norm_(model.parameters(), a.clip)
         opt.step()
+        if ema is not None:
+            # The usual warm-up of the decay, so that the average does not start as the initial weights.
+            d = min(a.ema, (1.0 + step) / (10.0 + step))
+            with torch.no_grad():
+                for pe, pm in zip(ema.parameters(), model.parameters()):
+                    pe.mul_(d).add_(pm.detach(), alpha=1.0 - d)
         step += 1
         val_mse = ""
         if step % a.val_every == 0 or step == 1:
             model.eval()
             with torch.no_grad():
-                _, vmse, _ = losses(model, diff, sched, vx.to(device), vm.to(device), vt.to(device), torch.ones(64, device=device), vts.to(device),
+                _, vmse, _ = losses(ema if ema is not None else model, diff, sched, vx.to(device), vm.to(device), vt.to(device), torch.ones(64, device=device), vts.to(device),
                                     vnoise.to(device), a.lv)
             model.train()
             val_mse = "%.5f" % float(vmse)
@@ -235,7 +288,8 @@ def main(argv=None):
     if log_file:
         log_file.close()
     model.eval()
-    mdmp_ref.save_model(a.out, model.cpu(), config, data["mean"], data["std"])
+    final = ema if ema is not None else model
+    mdmp_ref.save_model(a.out, final.cpu(), config, data["mean"], data["std"])
     print("wrote %s after %d steps, %.1f min" % (a.out, step, (time.time() - t0) / 60), flush=True)
 
 
