@@ -60,6 +60,23 @@ class Loss(unittest.TestCase):
         self.assertAlmostEqual(float(mse), sq.mean(), places=5)  # the logged MSE stays unweighted
 
 
+class VelocityLoss(unittest.TestCase):
+    def test_zero_for_the_same_motion_shifted(self):
+        # A constant offset changes no frame-to-frame step: no velocity loss, whatever the MSE.
+        x0 = torch.randn(2, 6, 263, generator=torch.Generator().manual_seed(1))
+        mask = torch.ones(2, 6)
+        self.assertAlmostEqual(float(train.velocity_loss(x0, x0 + 0.7, mask, 3, 10.0)), 0.0, places=6)
+
+    def test_valid_pairs_and_the_boundary_weight(self):
+        g = torch.Generator().manual_seed(2)
+        x0, x0_hat = torch.randn(1, 5, 263, generator=g), torch.randn(1, 5, 263, generator=g)
+        mask = torch.tensor([[1, 1, 1, 1, 0]], dtype=torch.float32)  # the last frame is padding
+        d = ((x0[:, 1:] - x0[:, :-1]) - (x0_hat[:, 1:] - x0_hat[:, :-1]))[0, :, 3:193].numpy().astype(np.float64) ** 2
+        w = np.array([1.0, 1.0, 4.0, 0.0])  # pair (2, 3) meets the prefix of 3 frames; pair (3, 4) reaches padding
+        want = (d * w[:, None]).sum() / (w.sum() * d.shape[1])
+        self.assertAlmostEqual(float(train.velocity_loss(x0, x0_hat, mask, 3, 4.0)), want, places=5)
+
+
 class Schedule(unittest.TestCase):
     def test_warmup_then_cosine_to_ten_percent(self):
         a = types.SimpleNamespace(lr=1e-3, warmup=10, max_steps=110)
@@ -88,6 +105,21 @@ def synthetic_corpus(path, clips=6, frames=40):
              id=np.array(["c%d" % k for k in range(clips)]), mean=np.zeros(263, np.float32), std=np.ones(263, np.float32))
 
 
+class Mirror(unittest.TestCase):
+    def test_mirror_twice_is_identity_and_features_agree(self):
+        import humanml_ref
+        import prepare_cmu22
+        clip = humanml_ref.synthetic_walk(T=40)
+        np.testing.assert_array_equal(prepare_cmu22.mirrored(prepare_cmu22.mirrored(clip)), clip)
+        m = prepare_cmu22.mirrored(clip)
+        self.assertTrue(np.allclose(m[:, 1, 0], -clip[:, 2, 0]))  # the new left hip is the old right one, mirrored
+        # Recovering the mirrored clip's features gives the mirror of the recovered original.
+        a = humanml_ref.recover_from_ric_np(humanml_ref.features_from_positions(clip))
+        b = humanml_ref.recover_from_ric_np(humanml_ref.features_from_positions(m))
+        np.testing.assert_allclose(prepare_cmu22.mirrored(a), b, atol=1e-5)
+        self.assertEqual(prepare_cmu22.mirrored_text("veer left, then Right"), "veer right, then Left")
+
+
 class EndToEnd(unittest.TestCase):
     def test_train_then_fine_tune_from_init(self):
         with tempfile.TemporaryDirectory() as d:
@@ -108,6 +140,14 @@ class EndToEnd(unittest.TestCase):
                 self.assertEqual(ka, kb)
                 torch.testing.assert_close(va, vb, rtol=0, atol=1e-6)
             # and a fresh model (same seed) is not: --init really loaded the trained weights
+            # --init-model: a model file's weights (and normalisation), EMA on, velocity loss on.
+            third = os.path.join(d, "c.safetensors")
+            with contextlib.redirect_stdout(io.StringIO()):
+                train.main(small + ["--init-model", first, "--lr", "1e-30", "--stop-after", "2", "--ema", "0.99", "--vel-weight", "1",
+                                    "--boundary-weight", "10", "-o", third])
+            mc, _, _ = mdmp_ref.load_model(third)
+            for va, vc in zip(ma.state_dict().values(), mc.state_dict().values()):
+                torch.testing.assert_close(va, vc, rtol=0, atol=1e-6)
             fresh = mdmp_ref.build_model(cfg, seed=10)
             diff = max(float((p - q).abs().max()) for p, q in zip(fresh.state_dict().values(), ma.state_dict().values()))
             self.assertGreater(diff, 1e-5)

@@ -226,7 +226,7 @@ def main(argv=None):
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["opt"])
         if ema is not None:
-            ema.load_state_dict(ck["ema"] if "ema" in ck else ck["model"])
+            ema.load_state_dict(ck.get("ema") or ck["model"])
         step, done_s = ck["step"], ck["seconds"]
         rng = np.random.default_rng(ck["seed"] + step)
         train.rng = rng
