@@ -245,6 +245,7 @@ void BM_builtin_predict(benchmark::State & state) {
     prediction_request req;
     req.reps = 10;
     req.seed = 10;
+    req.guidance = 2.5f; // guided (batch 20 per forward), as the figures in docs/benchmarks.md; the model's default is 1
     req.gemm = backend_arg(state.range(1));
     const prepared_input p = prepare_input(m, in, req);
     forward_profile prof;

@@ -1,7 +1,7 @@
 // Joining the observed prefix to each predicted future. The sampler returns every repetition's own
 // reconstruction of the first P frames too; its future continues that reconstruction, not the observed
 // motion. Replacing the first P frames by the observed ones therefore leaves a step at frame P as large
-// as the reconstruction's error (for the built-in model about 5x the motion's own step). The join moves
+// as the reconstruction's error (for the built-in model 2-5x the motion's own step). The join moves
 // the future's pose by the difference at frame P - 1 and fades that shift out over a few frames, so
 // frame P continues frame P - 1 and later frames are the model's own.
 #pragma once

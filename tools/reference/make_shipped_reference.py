@@ -32,6 +32,8 @@ def main(argv=None):
     ap.add_argument("--text", default="playground - forward jumps, turn around")
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--reps", type=int, default=2)
+    ap.add_argument("--guidance", type=float, default=2.5,
+                    help="guidance of the reference (default 2.5, not the model's 1: > 1 runs both passes, the guided path)")
     ap.add_argument("--every", type=int, default=13)
     ap.add_argument("-o", "--out", default=os.path.join(ROOT, "tests", "fixtures", "shipped-model.reference.safetensors"))
     a = ap.parse_args(argv)
@@ -46,7 +48,7 @@ def main(argv=None):
     motion[:P] = (prefix - norm["mean"]) / norm["std"]
     te = glove_reference.encode(a.text, *glove_reference.read_vocab(os.path.join(ROOT, "assets", "text", "glove-100d.vocab")))[0].astype(np.float32)
     noise = noise_ref.seeded_noise(a.seed, T + 1, a.reps, N * F).reshape(T + 1, a.reps, N, F)
-    out = diffusion_ref.Diffusion(cfg).sample_loop(model, np.repeat(motion[None], a.reps, 0), te, cfg["guidance"], noise)
+    out = diffusion_ref.Diffusion(cfg).sample_loop(model, np.repeat(motion[None], a.reps, 0), te, a.guidance, noise)
     frames = np.arange(0, N, a.every, dtype=np.int64)
     with open(a.model, "rb") as f:
         sha = hashlib.sha256(f.read()).hexdigest()
@@ -56,7 +58,7 @@ def main(argv=None):
         "expected.frames": frames,
         "expected.sample": np.ascontiguousarray(out["final"][:, frames]).astype(np.float32),
     }
-    meta = {"model_sha256": sha, "text": a.text, "seed": str(a.seed), "reps": str(a.reps), "guidance": str(cfg["guidance"]),
+    meta = {"model_sha256": sha, "text": a.text, "seed": str(a.seed), "reps": str(a.reps), "guidance": str(a.guidance),
             "made_by": "tools/reference/make_shipped_reference.py"}
     write_safetensors(a.out, tensors, meta)
     print("wrote %s: %d reps x %d frames; model %s" % (a.out, a.reps, len(frames), sha[:12]))
