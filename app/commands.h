@@ -11,6 +11,11 @@ inline constexpr int max_reps = 1000; // --reps of predict, sample and view
 // with "batch", eval over several items) finished every good item and named each bad one in one line.
 inline constexpr int exit_partial = 3;
 
+// --prefix-fade of predict and eval (app/predict-command.cpp): its table row, and its value, refused as a
+// usage error when --reconstructed-prefix drops the observed prefix it would join.
+option_spec prefix_fade_option(const char * help);
+int prefix_fade_value(const option_values & v);
+
 int cmd_info(int argc, char ** argv);     // app/info-command.cpp
 int cmd_convert(int argc, char ** argv);  // app/convert-command.cpp
 int cmd_predict(int argc, char ** argv);  // app/predict-command.cpp

@@ -58,8 +58,7 @@ const option_table & eval_options_table() {
             {.name = "guidance", .type = t::number, .min = 0, .value_name = "G", .help = "guidance of the text condition", .default_help = "the model's"},
             {.name = "no-ablation", .help = "motion + text only (no motion-only run; half the time)"},
             {.name = "reconstructed-prefix", .help = "score the model's own first P frames (upstream) instead of the observed ones"},
-            {.name = "prefix-fade", .type = t::integer, .default_text = "40", .min = 0, .max = 1000, .value_name = "F",
-             .help = "as mdmp predict --prefix-fade"},
+            prefix_fade_option("as mdmp predict --prefix-fade"),
             {.name = "upstream-compat", .help = "print upstream's zero-padded batch mean (metrics.json always has both)"},
             {.name = "calibrate", .help = "fit calibrated zone scales on this data (split-conformal) -> DIR/zone-calibration.json"},
             {.name = "target", .type = t::number, .default_text = "0.9", .min = 0, .max = 0.999, .min_exclusive = true, .value_name = "P",
@@ -275,8 +274,7 @@ int cmd_eval(int argc, char ** argv) {
     o.seed = uint64_t(v.integer("seed"));
     o.ablation = !v.flag("no-ablation");
     o.observed_prefix = !v.flag("reconstructed-prefix");
-    o.prefix_fade_frames = int(v.integer("prefix-fade"));
-    if (v.given("prefix-fade") && !o.observed_prefix) fail_usage("--prefix-fade joins the observed prefix; --reconstructed-prefix keeps the model's own");
+    o.prefix_fade_frames = prefix_fade_value(v);
     if (v.given("guidance")) o.guidance = float(v.number("guidance"));
     const std::vector<std::string> conds = eval_conditions(m, o);
     std::fprintf(stderr, "%s: %zu items, %zu done before, %zu to run (%zu condition%s x %d repetitions)%s\n", items.description.c_str(), items.size(),

@@ -50,6 +50,18 @@ void print_calibrated_zones(const zone_calibration & c, const prediction_results
 
 } // namespace
 
+option_spec prefix_fade_option(const char * help) {
+    static const std::string default_text = std::to_string(default_prefix_fade_frames);
+    return {.name = "prefix-fade", .type = option_type::integer, .default_text = default_text.c_str(), .min = 0, .max = 1000, .value_name = "F",
+            .help = help};
+}
+
+int prefix_fade_value(const option_values & v) {
+    if (v.given("prefix-fade") && v.flag("reconstructed-prefix"))
+        fail_usage("--prefix-fade joins the observed prefix; --reconstructed-prefix keeps the model's own");
+    return int(v.integer("prefix-fade"));
+}
+
 const option_table & predict_options() {
     using t = option_type;
     static const option_table tb{
@@ -74,8 +86,7 @@ const option_table & predict_options() {
             {.name = "keep-steps", .help = "also store x0 of every denoising step (steps_x0_xyz)"},
             {.name = "no-denoising", .help = "skip the denoising-fluctuation index"},
             {.name = "reconstructed-prefix", .help = "keep the model's own first P frames (upstream) instead of the observed ones"},
-            {.name = "prefix-fade", .type = t::integer, .default_text = "40", .min = 0, .max = 1000, .value_name = "F",
-             .help = "frames over which each future is shifted to continue the observed prefix (0: as sampled; docs/sampling.md)"},
+            prefix_fade_option("frames over which each future is shifted to continue the observed prefix (0: as sampled; docs/sampling.md)"),
             {.name = "threads", .type = t::integer, .default_text = "0", .min = 0, .value_name = "N", .help = "compute threads (0: all cores)"},
             {.name = "gemm", .type = t::choice, .default_text = "auto", .choices = "auto|onednn|openblas",
              .help = "GEMM library of the network; auto: oneDNN where it has AVX-512 kernels, else OpenBLAS"},
@@ -121,8 +132,7 @@ int cmd_predict(int argc, char ** argv) {
     req.keep_steps = v.flag("keep-steps");
     req.denoising_fluctuation = !v.flag("no-denoising");
     req.observed_prefix = !v.flag("reconstructed-prefix");
-    req.prefix_fade_frames = int(v.integer("prefix-fade"));
-    if (v.given("prefix-fade") && !req.observed_prefix) fail_usage("--prefix-fade joins the observed prefix; --reconstructed-prefix keeps the model's own");
+    req.prefix_fade_frames = prefix_fade_value(v);
     req.gemm = parse_gemm_options(v.text("gemm"), v.text("precision"));
     const prepared_input p = prepare_input(m, in, req);
     std::optional<zone_calibration> cal;

@@ -1,6 +1,7 @@
 #include "engine/prediction/prefix-join.h"
 
 #include "engine/core/error.h"
+#include "engine/motion/humanml.h"
 
 #include <algorithm>
 #include <cstring>
@@ -14,9 +15,9 @@ prefix_join pose_channels_join(const char * representation, int feats, int prefi
     j.prefix = prefix;
     j.fade_frames = fade_frames;
     const std::string_view r = representation;
-    if (r == "hml_vec" && feats == 263) {
-        j.channel_begin = 3;
-        j.channel_end = 193;
+    if (r == "hml_vec" && feats == humanml::n_feats) {
+        j.channel_begin = humanml::ric_begin - 1; // root height, then joint positions and rotations
+        j.channel_end = humanml::vel_begin;
     } else if (r == "xyz") {
         j.channel_end = feats;
     }
