@@ -31,6 +31,7 @@ add_library(mdmp_render STATIC
   gl-state.cpp
   renderer.cpp
   renderer-resources.cpp
+  renderer-layer.cpp
   shaders.cpp
   text.cpp
   text-layer.cpp

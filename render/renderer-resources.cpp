@@ -61,6 +61,7 @@ renderer::renderer(const gl_caps & caps, gl_loader load, const renderer_options 
     const gl_state_guard guard(gl_, caps_.gles);
     samples_ = std::clamp(opt_.msaa, 1, std::max(1, caps_.max_samples));
     cache_layer_ = !(caps_.gles && samples_ > 1);
+    impostors_ = opt_.sphere_impostors && samples_ == 1;
     make_programs(caps_.gles);
     oit_ = opt_.weighted_blended_oit;
     set_transparency("turned off (renderer_options::weighted_blended_oit)");
@@ -100,6 +101,8 @@ void renderer::make_builtin_meshes() {
     v = {-1, 0, -1, 0, 1, 0, 1, 0, -1, 0, 1, 0, 1, 0, 1, 0, 1, 0, -1, 0, 1, 0, 1, 0};
     idx = {0, 2, 1, 0, 3, 2};
     make_mesh(floor_quad_, v, idx);
+    v = {-1, -1, 0, 0, 0, 1, 1, -1, 0, 0, 0, 1, 1, 1, 0, 0, 0, 1, -1, 1, 0, 0, 0, 1};
+    make_mesh(sphere_quad_, v, idx);
     empty_vao_ = make_vertex_array(gl_);
     check_gl(gl_, "creating the meshes");
 }
@@ -117,6 +120,20 @@ void renderer::make_programs(bool gles) {
     const gl_program & mt = mesh_translucent_prog_;
     mesh_translucent_u_ = {uniform(mt, "u_view_proj", "mesh.vert"), uniform(mt, "u_eye", "mesh.frag"), uniform(mt, "u_light_dir", "mesh.frag"),
                            uniform(mt, "u_oit", "mesh.frag")};
+    if (impostors_) {
+        impostor_prog_ = make_program(gl_, gles, "sphere-impostor.vert", "mesh.frag", mesh_attribs, "#define MDMP_IMPOSTOR\n");
+        const gl_program & ip = impostor_prog_;
+        impostor_u_ = {uniform(ip, "u_view_proj", "sphere-impostor.vert"), uniform(ip, "u_eye", "mesh.frag"), uniform(ip, "u_light_dir", "mesh.frag")};
+        impostor_translucent_prog_ =
+            make_program(gl_, gles, "sphere-impostor.vert", "mesh.frag", mesh_attribs, "#define MDMP_IMPOSTOR\n#define MDMP_TRANSLUCENT\n");
+        const gl_program & it = impostor_translucent_prog_;
+        impostor_translucent_u_ = {uniform(it, "u_view_proj", "sphere-impostor.vert"), uniform(it, "u_eye", "mesh.frag"),
+                                   uniform(it, "u_light_dir", "mesh.frag"), uniform(it, "u_oit", "mesh.frag")};
+        capsule_prog_ = make_program(gl_, gles, "capsule-impostor.vert", "mesh.frag", mesh_attribs, "#define MDMP_CAPSULE\n");
+        const gl_program & cp = capsule_prog_;
+        capsule_u_ = {uniform(cp, "u_view_proj", "capsule-impostor.vert"), uniform(cp, "u_eye", "mesh.frag"), uniform(cp, "u_light_dir", "mesh.frag")};
+        capsule_inv_view_proj_ = uniform(cp, "u_inv_view_proj", "capsule-impostor.vert");
+    }
     floor_prog_ = make_program(gl_, gles, "floor.vert", "floor.frag", {"a_position"});
     floor_u_ = {uniform(floor_prog_, "u_view_proj", "floor.vert"), uniform(floor_prog_, "u_floor", "floor.vert"),
                 uniform(floor_prog_, "u_cell", "floor.frag"),      uniform(floor_prog_, "u_color_a", "floor.frag"),
@@ -148,7 +165,9 @@ void renderer::resize(int width, int height) {
 void renderer::make_targets(int width, int height) {
     t_ = targets{}; // the old targets go first
     t_.width = width, t_.height = height;
-    layer_key_.clear();
+    layer_key_.clear(), last_key_.clear();
+    ms_dirty_.clear(), post_dirty_.clear();
+    ms_synced_ = post_synced_ = false;
     auto make_target = [&](gl_framebuffer & fbo, gl_renderbuffer & color, gl_renderbuffer & depth, const char * what) {
         fbo = make_framebuffer(gl_);
         color = make_renderbuffer(gl_);

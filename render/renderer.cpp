@@ -27,28 +27,10 @@ void basis(vec3 y, vec3 & x, vec3 & z) {
     z = cross(x, y);
 }
 
-vec3 transform_point(const std::array<float, 16> & m, vec3 p) {
-    return {m[0] * p[0] + m[4] * p[1] + m[8] * p[2] + m[12], m[1] * p[0] + m[5] * p[1] + m[9] * p[2] + m[13],
-            m[2] * p[0] + m[6] * p[1] + m[10] * p[2] + m[14]};
-}
-
-// Pixel rectangle {x, y, w, h} (GL window coordinates, bottom-up) covering every point, from their
-// projections; the whole image when a point is behind the eye.
-std::array<int, 4> screen_rect(const std::vector<vec3> & points, const mat4 & vp, int w, int h) {
-    float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f};
-    for (const vec3 & p : points) {
-        const float cx = vp[0] * p[0] + vp[4] * p[1] + vp[8] * p[2] + vp[12];
-        const float cy = vp[1] * p[0] + vp[5] * p[1] + vp[9] * p[2] + vp[13];
-        const float cw = vp[3] * p[0] + vp[7] * p[1] + vp[11] * p[2] + vp[15];
-        if (cw <= 1e-4f) return {0, 0, w, h};
-        const float px = (cx / cw * 0.5f + 0.5f) * float(w), py = (cy / cw * 0.5f + 0.5f) * float(h);
-        lo[0] = std::min(lo[0], px), hi[0] = std::max(hi[0], px);
-        lo[1] = std::min(lo[1], py), hi[1] = std::max(hi[1], py);
-    }
-    const int x0 = std::clamp(int(std::floor(lo[0])) - 2, 0, w), x1 = std::clamp(int(std::ceil(hi[0])) + 2, 0, w);
-    const int y0 = std::clamp(int(std::floor(lo[1])) - 2, 0, h), y1 = std::clamp(int(std::ceil(hi[1])) + 2, 0, h);
-    if (x1 <= x0 || y1 <= y0) return {0, 0, 0, 0};
-    return {x0, y0, x1 - x0, y1 - y0};
+// The smallest rectangle holding both.
+std::array<int, 4> bounding(const std::array<int, 4> & a, const std::array<int, 4> & b) {
+    const int x0 = std::min(a[0], b[0]), y0 = std::min(a[1], b[1]);
+    return {x0, y0, std::max(a[0] + a[2], b[0] + b[2]) - x0, std::max(a[1] + a[3], b[1] + b[3]) - y0};
 }
 
 } // namespace
@@ -147,7 +129,9 @@ void renderer::finish_frame(const scene & s) {
     // gl_state_guard of draw() restores whatever the layer changes.
     if (s.texts.empty()) return;
     if (!text_) text_ = std::make_unique<text_layer>(gl_, caps_.gles, opt_.font_path.empty() ? default_font_path() : opt_.font_path);
-    text_->draw(s.texts, t_.width, t_.height, true);
+    // What the text covers is restored from the layer next frame, where this frame is kept between frames.
+    std::vector<pixel_rect> * dirty = opt_.fxaa ? &post_dirty_ : samples_ == 1 ? &ms_dirty_ : nullptr;
+    text_->draw(s.texts, t_.width, t_.height, true, dirty);
 }
 
 void renderer::render_frame(const scene & s) {
@@ -158,40 +142,29 @@ void renderer::render_frame(const scene & s) {
     for (int c = 0; c < 4; ++c) vp[size_t(c * 4 + 1)] = -vp[size_t(c * 4 + 1)];
     gl_.FrontFace(GL_CW);
 
-    // Background and floor depend only on the camera, the floor and the background colours: drawn once
-    // into a layer and blitted in (colour and depth) while those stay the same; on llvmpipe the floor
-    // is the largest fill cost of a frame.
-    std::vector<float> key(vp.begin(), vp.end());
-    const floor_desc & fd = s.floor;
-    key.insert(key.end(), {float(fd.visible), fd.height_m, fd.center[0], fd.center[1], fd.center[2], fd.half_size_m, fd.cell_m});
-    for (const rgba * c : {&fd.color_a, &fd.color_b, &s.background_top, &s.background_bottom}) key.insert(key.end(), c->begin(), c->end());
-    if (!cache_layer_) {
-        draw_layer(s, vp.data(), t_.fbo_ms.id());
-    } else {
-        if (key != layer_key_) {
-            draw_layer(s, vp.data(), t_.fbo_layer.id());
-            layer_key_ = key;
-        }
-        gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t_.fbo_layer.id());
-        gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t_.fbo_ms.id());
-        gl_.BlitFramebuffer(0, 0, t_.width, t_.height, 0, 0, t_.width, t_.height, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT, GL_NEAREST);
-    }
+    prepare_layer(s, vp); // renderer-layer.cpp
+    // Everything below draws inside this rectangle (scissored to it), so the next frame restores only it.
+    const pixel_rect geo = geometry_rect(s, vp);
+    ms_dirty_.assign(1, geo);
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_ms.id());
     gl_.Viewport(0, 0, t_.width, t_.height);
     gl_.Enable(GL_DEPTH_TEST);
     gl_.DepthFunc(GL_LESS);
+    gl_.Enable(GL_SCISSOR_TEST);
+    gl_.Scissor(geo[0], geo[1], geo[2], geo[3]);
 
     draw_contact_shadows(s, vp);
-    use_mesh_program(mesh_prog_, mesh_u_, vp, s);
-    draw_opaque(s);
+    draw_opaque(s, vp);
     if (!s.bodies.empty()) { // skinned bodies: render/body-pass.h
         bodies_->draw_opaque(s, {vp.data(), s.camera.eye, normalize(vec3{0.35f, 0.9f, 0.45f})});
         gl_.UseProgram(mesh_prog_.id());
     }
 
-    const std::array<int, 4> oit_rect = draw_translucent(s, vp);
+    const pixel_rect oit_rect = draw_translucent(s, vp);
+    gl_.Disable(GL_SCISSOR_TEST);
     resolve_and_composite(oit_rect);
-    if (opt_.fxaa) apply_fxaa(s, vp);
+    if (oit_rect[2] > 0) ms_dirty_.push_back(oit_rect); // within geo by construction; restored either way
+    if (opt_.fxaa) apply_fxaa(oit_rect[2] > 0 ? bounding(geo, oit_rect) : geo);
     finish_frame(s);
     gl_.BindVertexArray(0);
 }
@@ -204,10 +177,13 @@ void renderer::use_mesh_program(const gl_program & p, const mesh_uniforms & u, c
     gl_.Uniform3fv(u.light_dir, 1, light.data());
 }
 
-// Contact shadows under the detailed skeletons' contact joints: a blended quad around them.
-void renderer::draw_contact_shadows(const scene & s, const mat4 & vp) {
-    if (!s.floor.visible || !s.floor.contact_shadows) return;
-    std::vector<float> shadows;
+// The contact shadows of the detailed skeletons' contact joints (x, y, z, strength each) and the floor quad
+// {centre x, floor height, centre z, half size} that holds them; false when there are none.
+bool renderer::contact_shadow_quad(const scene & s, float quad[4], std::vector<float> * shadows_out) const {
+    if (!s.floor.visible || !s.floor.contact_shadows) return false;
+    std::vector<float> local;
+    std::vector<float> & shadows = shadows_out ? *shadows_out : local;
+    shadows.clear();
     for (const skeleton_draw & k : s.skeletons) {
         if (!k.detailed) continue;
         for (int j : k.contact_joints) {
@@ -216,15 +192,23 @@ void renderer::draw_contact_shadows(const scene & s, const mat4 & vp) {
             shadows.insert(shadows.end(), {p[0], p[1], p[2], 0.9f});
         }
     }
-    if (shadows.empty()) return;
+    if (shadows.empty()) return false;
     float lo[2] = {1e30f, 1e30f}, hi[2] = {-1e30f, -1e30f}, reach = 0.1f;
     for (size_t i = 0; i < shadows.size(); i += 4) {
         lo[0] = std::min(lo[0], shadows[i]), hi[0] = std::max(hi[0], shadows[i]);
         lo[1] = std::min(lo[1], shadows[i + 2]), hi[1] = std::max(hi[1], shadows[i + 2]);
         reach = std::max(reach, 0.07f + 0.35f * std::max(shadows[i + 1] - s.floor.height_m, 0.0f));
     }
-    const float quad[4] = {0.5f * (lo[0] + hi[0]), s.floor.height_m, 0.5f * (lo[1] + hi[1]),
-                           0.5f * std::max(hi[0] - lo[0], hi[1] - lo[1]) + reach};
+    quad[0] = 0.5f * (lo[0] + hi[0]), quad[1] = s.floor.height_m, quad[2] = 0.5f * (lo[1] + hi[1]);
+    quad[3] = 0.5f * std::max(hi[0] - lo[0], hi[1] - lo[1]) + reach;
+    return true;
+}
+
+// Contact shadows: a blended quad on the floor around them.
+void renderer::draw_contact_shadows(const scene & s, const mat4 & vp) {
+    std::vector<float> & shadows = shadow_scratch_;
+    float quad[4];
+    if (!contact_shadow_quad(s, quad, &shadows)) return;
     gl_.UseProgram(shadow_prog_.id());
     gl_.UniformMatrix4fv(shadow_u_.view_proj, 1, GL_FALSE, vp.data());
     gl_.Uniform4fv(shadow_u_.floor, 1, quad);
@@ -241,8 +225,8 @@ void renderer::draw_contact_shadows(const scene & s, const mat4 & vp) {
     gl_.Disable(GL_BLEND);
 }
 
-// Opaque instances: joints, bones, segments, opaque meshes (mesh program bound).
-void renderer::draw_opaque(const scene & s) {
+// Opaque instances: joints, bones, segments, opaque meshes; leaves the mesh program bound.
+void renderer::draw_opaque(const scene & s, const mat4 & vp) {
     for (auto & v : scratch_) v.clear();
     auto sphere = [](vec3 c, float r, const rgba & col) {
         instance i{};
@@ -281,13 +265,30 @@ void renderer::draw_opaque(const scene & s) {
         instance t{};
         if (tube(g.a, g.b, g.radius_m, g.color, t)) scratch_[3].push_back(t);
     }
-    gl_.Enable(GL_CULL_FACE);
-    gl_.CullFace(GL_BACK);
-    draw_instances(sphere_fine_, scratch_[0]);
-    draw_instances(sphere_coarse_, scratch_[1]);
+    if (impostors_ && (!scratch_[0].empty() || !scratch_[1].empty())) { // one square per joint, either detail
+        use_mesh_program(impostor_prog_, impostor_u_, vp, s);
+        draw_instances(sphere_quad_, scratch_[0]);
+        draw_instances(sphere_quad_, scratch_[1]);
+    }
+    use_mesh_program(mesh_prog_, mesh_u_, vp, s);
+    if (!impostors_) {
+        gl_.Enable(GL_CULL_FACE);
+        gl_.CullFace(GL_BACK);
+        draw_instances(sphere_fine_, scratch_[0]);
+        draw_instances(sphere_coarse_, scratch_[1]);
+    }
     gl_.Disable(GL_CULL_FACE); // open tubes and uploaded meshes of any winding: both sides
-    draw_instances(cylinder_fine_, scratch_[2]);
-    draw_instances(cylinder_coarse_, scratch_[3]);
+    if (impostors_ && (!scratch_[2].empty() || !scratch_[3].empty())) {
+        use_mesh_program(capsule_prog_, capsule_u_, vp, s);
+        const mat4 inv = inverse(vp);
+        gl_.UniformMatrix4fv(capsule_inv_view_proj_, 1, GL_FALSE, inv.data());
+        draw_instances(sphere_quad_, scratch_[2]);
+        draw_instances(sphere_quad_, scratch_[3]);
+        use_mesh_program(mesh_prog_, mesh_u_, vp, s);
+    } else {
+        draw_instances(cylinder_fine_, scratch_[2]);
+        draw_instances(cylinder_coarse_, scratch_[3]);
+    }
     if (s.meshes.empty()) return;
     mesh_scratch_.resize(meshes_.size());
     for (auto & v : mesh_scratch_) v.clear();
@@ -307,45 +308,6 @@ void renderer::draw_instances(mesh & m, const std::vector<instance> & inst) {
     }
     gl_.BufferSubData(GL_ARRAY_BUFFER, 0, GLsizeiptr(bytes), inst.data());
     gl_.DrawElementsInstanced(GL_TRIANGLES, m.n_indices, GL_UNSIGNED_INT, nullptr, GLsizei(inst.size()));
-}
-
-void renderer::draw_layer(const scene & s, const float * view_proj, GLuint fbo) {
-    gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo);
-    gl_.Viewport(0, 0, t_.width, t_.height);
-    gl_.DepthMask(GL_TRUE);
-    gl_.ClearColor(s.background_bottom[0], s.background_bottom[1], s.background_bottom[2], 1);
-    gl_.Clear(GL_COLOR_BUFFER_BIT);
-    const float far_depth = 1.0f; // not glClearDepth: the caller's clear depth stays out of it
-    gl_.ClearBufferfv(GL_DEPTH, 0, &far_depth);
-    gl_.Disable(GL_DEPTH_TEST);
-    gl_.Disable(GL_BLEND);
-    gl_.Disable(GL_CULL_FACE);
-    if (s.background_top != s.background_bottom) {
-        gl_.UseProgram(background_prog_.id());
-        gl_.Uniform4fv(bg_top_, 1, s.background_bottom.data()); // upside down: the top of clip space is the bottom
-        gl_.Uniform4fv(bg_bottom_, 1, s.background_top.data());
-        gl_.BindVertexArray(empty_vao_.id());
-        gl_.DrawArrays(GL_TRIANGLES, 0, 3);
-    }
-    if (s.floor.visible) {
-        gl_.Enable(GL_DEPTH_TEST);
-        gl_.DepthFunc(GL_LESS);
-        gl_.UseProgram(floor_prog_.id());
-        gl_.UniformMatrix4fv(floor_u_.view_proj, 1, GL_FALSE, view_proj);
-        const float fl[4] = {s.floor.center[0], s.floor.height_m, s.floor.center[2], s.floor.half_size_m};
-        gl_.Uniform4fv(floor_u_.floor, 1, fl);
-        gl_.Uniform1f(floor_u_.cell, s.floor.cell_m);
-        gl_.Uniform4fv(floor_u_.color_a, 1, s.floor.color_a.data());
-        gl_.Uniform4fv(floor_u_.color_b, 1, s.floor.color_b.data());
-        gl_.Uniform4fv(floor_u_.background, 1, s.background_bottom.data());
-        // Pushed back a little in depth so trails and shadows lying on it never z-fight.
-        gl_.Enable(GL_POLYGON_OFFSET_FILL);
-        gl_.PolygonOffset(1.0f, 1.0f);
-        gl_.BindVertexArray(floor_quad_.vao.id());
-        gl_.DrawElementsInstanced(GL_TRIANGLES, floor_quad_.n_indices, GL_UNSIGNED_INT, nullptr, 1);
-        gl_.Disable(GL_POLYGON_OFFSET_FILL);
-    }
-    check_gl(gl_, "drawing the floor layer");
 }
 
 std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) {
@@ -377,8 +339,17 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
         auto depth = [&](size_t i) { const auto & m = s.meshes[i].model; return oit_ ? 0.0f : -dot(vec3{m[12], m[13], m[14]} - s.camera.eye, fwd); };
         return depth(a) < depth(b);
     });
-    auto draw_all = [&] {
-        draw_instances(sphere_zone_, inst);
+    auto draw_all = [&](float oit) {
+        if (impostors_ && !inst.empty()) { // square impostors: no faces to cull
+            use_mesh_program(impostor_translucent_prog_, impostor_translucent_u_, vp, s);
+            gl_.Uniform1f(impostor_translucent_u_.oit, oit);
+            gl_.Disable(GL_CULL_FACE);
+            draw_instances(sphere_quad_, inst);
+            gl_.Enable(GL_CULL_FACE);
+        }
+        use_mesh_program(mesh_translucent_prog_, mesh_translucent_u_, vp, s);
+        gl_.Uniform1f(mesh_translucent_u_.oit, oit);
+        if (!impostors_) draw_instances(sphere_zone_, inst);
         for (size_t i : tmeshes) {
             scratch_[1].assign(1, mesh_instance(s.meshes[i]));
             draw_instances(meshes_[s.meshes[i].mesh.id - 1], scratch_[1]);
@@ -393,12 +364,10 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
     gl_.Enable(GL_CULL_FACE);
     gl_.CullFace(GL_BACK);
     gl_.Enable(GL_BLEND);
-    use_mesh_program(mesh_translucent_prog_, mesh_translucent_u_, vp, s);
-    gl_.Uniform1f(mesh_translucent_u_.oit, 0.0f);
     std::array<int, 4> rect{0, 0, 0, 0};
     if (!oit_) {
         gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
-        draw_all();
+        draw_all(0.0f);
     } else if ((rect = translucent_rect(s, vp))[2] > 0) {
         // Accumulation: sum of (premultiplied colour, alpha) * w; revealage: product of (1 - alpha). Both are
         // sums and products, so the result does not depend on the order the fragments arrive in.
@@ -408,19 +377,18 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
         const float zero[4] = {0, 0, 0, 0}, one[4] = {1, 1, 1, 1};
         gl_.ClearBufferfv(GL_COLOR, 0, zero);
         gl_.ClearBufferfv(GL_COLOR, 1, one);
-        gl_.Uniform1f(mesh_translucent_u_.oit, 1.0f);
         if (oit_one_pass_) {
             gl_.BlendFunci(0, GL_ONE, GL_ONE);
             gl_.BlendFunci(1, GL_ZERO, GL_ONE_MINUS_SRC_COLOR);
-            draw_all();
+            draw_all(1.0f);
         } else { // one blend function for all targets: each target in its own pass
             const GLenum first[2] = {GL_COLOR_ATTACHMENT0, GL_NONE}, second[2] = {GL_NONE, GL_COLOR_ATTACHMENT1}, both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
             gl_.DrawBuffers(2, first);
             gl_.BlendFunc(GL_ONE, GL_ONE);
-            draw_all();
+            draw_all(1.0f);
             gl_.DrawBuffers(2, second);
             gl_.BlendFunc(GL_ZERO, GL_ONE_MINUS_SRC_COLOR);
-            draw_all();
+            draw_all(1.0f);
             gl_.DrawBuffers(2, both);
         }
         gl_.Uniform1f(mesh_translucent_u_.oit, 0.0f);
@@ -479,29 +447,20 @@ void renderer::resolve_and_composite(const std::array<int, 4> & r) {
     gl_.Enable(GL_DEPTH_TEST);
 }
 
-// FXAA over the screen rectangle of everything with edges (skeletons, segments, spheres, meshes); the rest of
-// the frame (background, the floor's grid, antialiased in its shader) is copied as it is.
-void renderer::apply_fxaa(const scene & s, const mat4 & vp) {
-    std::vector<vec3> & pts = rect_points_;
-    pts.clear();
-    auto box = [&](vec3 c, float r) {
-        for (int k = 0; k < 8; ++k) pts.push_back(c + vec3{k & 1 ? r : -r, k & 2 ? r : -r, k & 4 ? r : -r});
-    };
-    for (const skeleton_draw & k : s.skeletons)
-        for (const vec3 & j : k.joints) box(j, std::max(k.joint_radius_m, k.bone_radius_m));
-    for (const segment_draw & g : s.segments) box(g.a, g.radius_m), box(g.b, g.radius_m);
-    for (const sphere_draw & d : s.spheres) box(d.center, d.radius_m);
-    for (const mesh_draw & d : s.meshes) {
-        const mesh & m = meshes_[d.mesh.id - 1];
-        for (int k = 0; k < 8; ++k)
-            pts.push_back(transform_point(d.model, {k & 1 ? m.hi[0] : m.lo[0], k & 2 ? m.hi[1] : m.lo[1], k & 4 ? m.hi[2] : m.lo[2]}));
+// FXAA over r, the screen rectangle of everything with edges; the rest of the frame (background, the
+// floor's grid, antialiased in its shader) is the layer's. fbo_post keeps it from earlier frames and gets the
+// layer back only where the last frame filtered or wrote text; with MSAA, or after the layer changed, the
+// whole composited frame is copied.
+void renderer::apply_fxaa(const pixel_rect & r) {
+    if (samples_ == 1 && ms_synced_ && post_synced_) {
+        restore_rects(t_.fbo_post.id(), post_dirty_, GL_COLOR_BUFFER_BIT);
+    } else {
+        gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, composited_fbo());
+        gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t_.fbo_post.id());
+        gl_.BlitFramebuffer(0, 0, t_.width, t_.height, 0, 0, t_.width, t_.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        post_synced_ = samples_ == 1 && ms_synced_; // outside r the frame is the layer
     }
-    for (const body_draw & b : s.bodies) // skinned bodies: their world-space bounds
-        for (int k = 0; k < 8; ++k) pts.push_back({k & 1 ? b.hi[0] : b.lo[0], k & 2 ? b.hi[1] : b.lo[1], k & 4 ? b.hi[2] : b.lo[2]});
-    const std::array<int, 4> r = pts.empty() ? std::array<int, 4>{0, 0, 0, 0} : screen_rect(pts, vp, t_.width, t_.height);
-    gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, composited_fbo());
-    gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t_.fbo_post.id());
-    gl_.BlitFramebuffer(0, 0, t_.width, t_.height, 0, 0, t_.width, t_.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    post_dirty_.assign(1, r);
     if (r[2] <= 0) return;
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_post.id());
     gl_.Viewport(0, 0, t_.width, t_.height);

@@ -51,6 +51,10 @@ struct renderer_options {
     // Post-process antialiasing (FXAA) of the finished frame, before the overlays, over the screen rectangle of
     // the geometry: on a software renderer it smooths edges for a small fraction of what MSAA costs.
     bool fxaa = false;
+    // Spheres (joints, zones) and bones (capsules) ray-cast on one square each instead of tessellated, where
+    // the frame has one sample: exact silhouettes and depth for a fraction of a software renderer's cost.
+    // MSAA keeps the meshes.
+    bool sphere_impostors = true;
     std::string font_path = "";       // text overlays ("": render/text.h default_font_path()); loaded with the first text
 };
 
@@ -135,12 +139,19 @@ private:
     void finish_frame(const scene & s);
     GLuint composited_fbo() const { return samples_ > 1 ? t_.fbo_resolve.id() : t_.fbo_ms.id(); }
     GLuint final_fbo() const { return opt_.fxaa ? t_.fbo_post.id() : composited_fbo(); }
-    void apply_fxaa(const scene & s, const mat4 & view_proj); // composited frame -> fbo_post
+    using pixel_rect = std::array<int, 4>; // {x, y, w, h} in the targets' pixels; w = 0: empty
+    void apply_fxaa(const pixel_rect & r); // composited frame -> fbo_post
     void make_fxaa_targets();
     void draw_instances(mesh & m, const std::vector<instance> & inst);
+    // renderer-layer.cpp: the background + floor layer, and the rectangles a frame changes.
     void draw_layer(const scene & s, const float * view_proj, GLuint fbo); // background + floor
+    void prepare_layer(const scene & s, const mat4 & view_proj);          // fbo_ms holds the layer after it
+    void restore_rects(GLuint fbo, const std::vector<pixel_rect> & rects, GLbitfield mask);
+    pixel_rect geometry_rect(const scene & s, const mat4 & view_proj); // all that the passes may draw
+    static pixel_rect screen_rect(const std::vector<vec3> & points, const mat4 & view_proj, int w, int h);
+    bool contact_shadow_quad(const scene & s, float quad[4], std::vector<float> * shadows = nullptr) const;
     void draw_contact_shadows(const scene & s, const mat4 & view_proj);
-    void draw_opaque(const scene & s);
+    void draw_opaque(const scene & s, const mat4 & view_proj);
     // Sorted blending into the frame, or OIT accumulation; returns the accumulated rectangle (w = 0: none).
     std::array<int, 4> draw_translucent(const scene & s, const mat4 & view_proj);
     void resolve_and_composite(const std::array<int, 4> & oit_rect);
@@ -161,12 +172,25 @@ private:
     gl_program fxaa_prog_; // only with renderer_options::fxaa
     GLint fxaa_frame_ = -1, fxaa_texel_ = -1;
     std::vector<float> layer_key_; // camera, floor and background the cached layer was drawn for
+    std::vector<float> last_key_, key_scratch_; // the previous frame's key
+    // fbo_ms (and fbo_post, with FXAA) equal the layer except in their dirty rectangles (what the last
+    // frame drew) while synced; otherwise they are copied whole or drawn straight.
+    std::vector<pixel_rect> ms_dirty_, post_dirty_;
+    bool ms_synced_ = false, post_synced_ = false;
+    std::vector<float> shadow_scratch_;
     gl_vertex_array empty_vao_;
     mesh sphere_zone_, sphere_fine_, sphere_coarse_, cylinder_fine_, cylinder_coarse_, floor_quad_;
+    // Spheres (joints and zones) and tubes (bones, trails) as ray-cast squares, with one sample per pixel
+    // (their coverage is per pixel, so MSAA would not smooth them): shaders/sphere-impostor.vert and
+    // capsule-impostor.vert, mesh.frag's MDMP_IMPOSTOR and MDMP_CAPSULE.
+    bool impostors_ = false;
+    mesh sphere_quad_;
+    gl_program impostor_prog_, impostor_translucent_prog_, capsule_prog_;
+    GLint capsule_inv_view_proj_ = -1;
     std::vector<mesh> meshes_; // uploaded; mesh_handle::id - 1
     struct mesh_uniforms {
         GLint view_proj = -1, eye = -1, light_dir = -1, oit = -1; // oit: translucent program only
-    } mesh_u_{}, mesh_translucent_u_{};
+    } mesh_u_{}, mesh_translucent_u_{}, impostor_u_{}, impostor_translucent_u_{}, capsule_u_{};
     void use_mesh_program(const gl_program & p, const mesh_uniforms & u, const mat4 & view_proj, const scene & s);
     struct {
         GLint view_proj, floor, cell, color_a, color_b, background;

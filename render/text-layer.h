@@ -19,6 +19,7 @@
 #include "render/scene.h"
 #include "render/text.h"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <unordered_map>
@@ -37,7 +38,10 @@ public:
     // Draws every overlay for an image of width x height pixels into the current viewport.
     // top_row_first: the image's row 0 lands on window row 0 (as the renderer draws, upside down, so
     // glReadPixels returns the top row first); false: the usual GL orientation (row 0 at the top).
-    void draw(const std::vector<text_overlay> & texts, int width, int height, bool top_row_first);
+    // covered, when given, gets the rectangles {x, y, w, h} (window pixels, clipped to the image) that
+    // the overlays drew into: glyphs and boxes near each other merged, so a few per overlay.
+    void draw(const std::vector<text_overlay> & texts, int width, int height, bool top_row_first,
+              std::vector<std::array<int, 4>> * covered = nullptr);
 
     int atlas_width() const { return atlas_w_; }
     int atlas_height() const { return atlas_h_; }

@@ -10,6 +10,7 @@ add_executable(mdmp_render_tests
   test-plot.cpp
   test-render-job.cpp
   test-renderer.cpp
+  test-renderer-layer.cpp
   test-renderer-target.cpp
   test-text.cpp
   ../app/test-render-command.cpp

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <numbers>
 
 using namespace mdmp;
 using namespace mdmp::render;
@@ -269,4 +270,124 @@ TEST_F(Render, FxaaRunsBeforeTheOverlays) {
     }
     ASSERT_GT(text_px, 500);
     EXPECT_EQ(text_changed, 0) << "of " << text_px << " overlay pixels";
+}
+
+namespace {
+
+std::vector<uint8_t> rgba_frame(const egl_context & ctx, const scene & s, const renderer_options & o) {
+    renderer r(ctx.caps(), egl_context::loader(), o);
+    r.draw(s);
+    std::vector<uint8_t> out;
+    r.read_rgba(out);
+    return out;
+}
+
+// Pixels whose colour is nearer to c than to the background (both 0..255).
+int pixels_near(const std::vector<uint8_t> & img, std::array<int, 3> c, std::array<int, 3> bg) {
+    int n = 0;
+    for (size_t p = 0; p + 3 < img.size(); p += 4) {
+        int dc = 0, db = 0;
+        for (size_t k = 0; k < 3; ++k) dc += std::abs(int(img[p + k]) - c[k]), db += std::abs(int(img[p + k]) - bg[k]);
+        n += dc < db;
+    }
+    return n;
+}
+
+} // namespace
+
+TEST_F(Render, SphereImpostorsAreExactSpheres) {
+    constexpr int w = 321, h = 181; // odd: the centre pixel's centre on the camera axis
+    const float r = 0.5f, d = 4.0f;
+    scene s;
+    s.floor.visible = false;
+    s.camera.eye = {0, 0, d}, s.camera.target = {0, 0, 0};
+    s.skeletons.push_back({.joints = {{0, 0, 0}}, .parents = {-1}, .colors = {{0.9f, 0.1f, 0.1f, 1}}, .joint_radius_m = r});
+    renderer_options imp{.width = w, .height = h, .msaa = 1}, tess = imp;
+    tess.sphere_impostors = false;
+    const std::array<int, 3> bg{242, 242, 245}, red{200, 40, 40};
+    // A sphere on the axis projects to a disc of radius f * r / sqrt(d^2 - r^2) pixels.
+    const double f = 0.5 * h / std::tan(s.camera.fov_y_deg * std::numbers::pi / 360.0);
+    const double disc = std::numbers::pi * std::pow(f * r / std::sqrt(d * d - r * r), 2);
+    const int n_imp = pixels_near(rgba_frame(ctx_, s, imp), red, bg), n_tess = pixels_near(rgba_frame(ctx_, s, tess), red, bg);
+    EXPECT_NEAR(n_imp, disc, 0.015 * disc) << "impostor silhouette against the exact disc";
+    EXPECT_NEAR(n_tess, disc, 0.08 * disc) << "the tessellated sphere (inscribed polygon): the test's own check";
+    EXPECT_GT(std::abs(n_tess - disc), std::abs(n_imp - disc)) << "the impostor is the rounder of the two";
+}
+
+TEST_F(Render, SphereImpostorsDepthAndShadingMatchMeshes) {
+    // Two joint spheres that intersect, one half sunk into the floor, a translucent zone over both: where
+    // the surfaces cross, what the floor hides and the shading must agree with the tessellated spheres.
+    constexpr int w = 320, h = 180;
+    scene s;
+    s.camera.eye = {0.3f, 1.2f, 3.0f}, s.camera.target = {0, 0.2f, 0};
+    s.floor.contact_shadows = false;
+    s.skeletons.push_back({.joints = {{-0.2f, 0.0f, 0}, {0.25f, 0.3f, 0.1f}},
+                           .parents = {-1, 0},
+                           .colors = {{0.9f, 0.1f, 0.1f, 1}, {0.1f, 0.2f, 0.9f, 1}},
+                           .joint_radius_m = 0.35f,
+                           .bone_radius_m = 0.05f});
+    renderer_options imp{.width = w, .height = h, .msaa = 1}, tess = imp;
+    tess.sphere_impostors = false;
+    const auto a = rgba_frame(ctx_, s, imp), b = rgba_frame(ctx_, s, tess);
+    const std::array<int, 3> floor{210, 212, 216}, red{200, 40, 40}, blue{40, 60, 200};
+    const int red_a = pixels_near(a, red, floor), red_b = pixels_near(b, red, floor);
+    const int blue_a = pixels_near(a, blue, floor), blue_b = pixels_near(b, blue, floor);
+    ASSERT_GT(red_b, 1500);
+    ASSERT_GT(blue_b, 1500);
+    EXPECT_NEAR(red_a, red_b, 0.06 * red_b) << "the sunk sphere: floor and the other sphere hide as much";
+    EXPECT_NEAR(blue_a, blue_b, 0.06 * blue_b);
+    double diff = 0;
+    for (size_t p = 0; p < size_t(w) * h; ++p) diff += channel_diff(a, b, p) / 3.0;
+    EXPECT_LT(diff / (w * h), 1.0) << "mean absolute difference per channel, 0..255";
+    // The zone: translucent, over both.
+    s.spheres.push_back({{0, 0.2f, 0}, 0.6f, {0.3f, 0.7f, 0.9f, 0.3f}});
+    const auto za = rgba_frame(ctx_, s, imp), zb = rgba_frame(ctx_, s, tess);
+    double zdiff = 0;
+    for (size_t p = 0; p < size_t(w) * h; ++p) zdiff += channel_diff(za, zb, p) / 3.0;
+    EXPECT_LT(zdiff / (w * h), 1.0) << "with the zone: mean absolute difference per channel";
+}
+
+TEST_F(Render, CapsuleImpostorsMatchTubesAndSpheres) {
+    // Bones whose joint spheres cap them (joint radius = bone radius): capsules ray-cast on one square each
+    // must cover what the tessellated tubes and spheres cover, seen from the side, end on, and from a camera
+    // standing among the bones (one reaching behind the eye: the whole-viewport square).
+    constexpr int w = 320, h = 180;
+    skeleton_draw k{.joints = {{-0.6f, 0.5f, 0}, {0.1f, 0.9f, 0.2f}, {0.5f, 0.3f, -0.3f}},
+                    .parents = {-1, 0, 1},
+                    .colors = {{0.9f, 0.1f, 0.1f, 1}, {0.1f, 0.2f, 0.9f, 1}, {0.1f, 0.7f, 0.2f, 1}},
+                    .joint_radius_m = 0.08f,
+                    .bone_radius_m = 0.08f};
+    struct view {
+        const char * name;
+        vec3 eye, target;
+        bool long_bone; // a bone from joint 1 to behind the eye
+    };
+    for (const view & v : {view{"side", {0.2f, 1.0f, 3.0f}, {0, 0.6f, 0}, false}, view{"end on", {1.85f, 1.9f, 0.7f}, {-0.6f, 0.5f, 0}, false},
+                           view{"among the bones", {0.4f, 1.1f, 2.0f}, {0.0f, 0.6f, 0.0f}, true}}) {
+        scene s;
+        s.floor.contact_shadows = false;
+        s.camera.eye = v.eye, s.camera.target = v.target;
+        s.skeletons.push_back(k);
+        if (v.long_bone) {
+            skeleton_draw & b = s.skeletons.back();
+            b.joints.push_back({0.1f, 0.9f, 3.5f}), b.parents.push_back(1), b.colors.push_back({0.8f, 0.6f, 0.1f, 1});
+        }
+        renderer_options imp{.width = w, .height = h, .msaa = 1}, tess = imp;
+        tess.sphere_impostors = false;
+        const auto a = rgba_frame(ctx_, s, imp), b = rgba_frame(ctx_, s, tess);
+        scene empty = s;
+        empty.skeletons.clear();
+        const auto bg = rgba_frame(ctx_, empty, imp);
+        int cover_a = 0, cover_b = 0, both = 0;
+        double diff = 0;
+        for (size_t p = 0; p < size_t(w) * h; ++p) {
+            const bool ia = channel_diff(a, bg, p) > 30, ib = channel_diff(b, bg, p) > 30;
+            cover_a += ia, cover_b += ib, both += ia && ib;
+            diff += channel_diff(a, b, p) / 3.0;
+        }
+        ASSERT_GT(cover_b, 1500) << v.name;
+        EXPECT_GT(both, 0.95 * cover_b) << v.name << ": " << cover_a << " pixels covered by capsules, " << cover_b << " by tubes";
+        EXPECT_LT(cover_a, 1.06 * cover_b) << v.name;
+        EXPECT_LT(diff / (w * h), 2.0) << v.name << ": mean absolute difference per channel";
+    }
 }
