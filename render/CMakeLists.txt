@@ -39,6 +39,7 @@ add_library(mdmp_render STATIC
   png-encoder.cpp
   png-reader.cpp
   video-encoder.cpp
+  yuv-convert.cpp
   plot.cpp
   build-scene.cpp
   body-pass.cpp
@@ -65,17 +66,18 @@ else()
   message(STATUS "libdeflate not found: PNG frames use libpng's zlib encoder (slower, larger)")
 endif()
 # MP4s are encoded with FFmpeg's libraries directly when they are there (libavcodec-dev, libavformat-dev,
-# libswscale-dev, which libopencv-dev pulls in): x264's preset is then ours; else through OpenCV's writer.
+# which libopencv-dev pulls in): x264's preset is then ours; else through OpenCV's writer. The RGBA to YUV
+# conversion is render/yuv-convert.cpp's.
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
-  pkg_check_modules(MDMP_LIBAV IMPORTED_TARGET libavcodec libavformat libavutil libswscale)
+  pkg_check_modules(MDMP_LIBAV IMPORTED_TARGET libavcodec libavformat libavutil)
 endif()
 if(MDMP_LIBAV_FOUND)
   target_link_libraries(mdmp_render PRIVATE PkgConfig::MDMP_LIBAV)
   target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBAV)
 else()
   target_link_libraries(mdmp_render PRIVATE opencv_videoio)
-  message(STATUS "FFmpeg's libavcodec/libavformat/libswscale not found: MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
+  message(STATUS "FFmpeg's libavcodec/libavformat not found: MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
 endif()
 target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 

@@ -12,8 +12,8 @@ extern "C" {
 #include <libavformat/avformat.h>
 #include <libavutil/error.h>
 #include <libavutil/opt.h>
-#include <libswscale/swscale.h>
 }
+#include "render/yuv-convert.h"
 #else
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
@@ -61,14 +61,12 @@ struct video_encoder::impl {
     AVStream * stream = nullptr;
     AVFrame * frame = nullptr;
     AVPacket * packet = nullptr;
-    SwsContext * sws = nullptr;
     int64_t next_pts = 0;
     bool header_written = false, finished = false;
     std::string codec, backend, preset;
     std::vector<uint8_t> scratch;
 
     ~impl() {
-        sws_freeContext(sws);
         av_packet_free(&packet);
         av_frame_free(&frame);
         avcodec_free_context(&enc);
@@ -129,8 +127,6 @@ struct video_encoder::impl {
         if (!frame || !packet) fail("%s: out of memory for the video frames", shown.c_str());
         frame->format = AV_PIX_FMT_YUV420P, frame->width = W, frame->height = H;
         if (av_frame_get_buffer(frame, 0) < 0) fail("%s: out of memory for a %dx%d video frame", shown.c_str(), W, H);
-        sws = sws_getContext(W, H, AV_PIX_FMT_RGBA, W, H, AV_PIX_FMT_YUV420P, SWS_POINT, nullptr, nullptr, nullptr);
-        if (!sws) fail("%s: cannot convert RGBA to YUV 4:2:0", shown.c_str());
     }
 
     // Sends a frame (or the end, nullptr) and writes every packet the encoder has ready.
@@ -151,9 +147,7 @@ struct video_encoder::impl {
     void encode(std::span<const uint8_t> rgba) {
         const std::span<const uint8_t> even = padded_to_even(rgba, width, height, scratch);
         if (av_frame_make_writable(frame) < 0) fail("%s: out of memory for a video frame", shown.c_str());
-        const uint8_t * src[4] = {even.data(), nullptr, nullptr, nullptr};
-        const int stride[4] = {W * 4, 0, 0, 0};
-        sws_scale(sws, src, stride, 0, H, frame->data, frame->linesize);
+        rgba_to_yuv420(even, W, H, {frame->data[0], frame->linesize[0], frame->data[1], frame->linesize[1], frame->data[2], frame->linesize[2]});
         frame->pts = next_pts++;
         send(frame);
     }

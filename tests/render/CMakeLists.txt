@@ -13,6 +13,7 @@ add_executable(mdmp_render_tests
   test-renderer-layer.cpp
   test-renderer-target.cpp
   test-text.cpp
+  test-yuv-convert.cpp
   ../app/test-render-command.cpp
   ../support/demo-clip.cpp)
 target_link_libraries(mdmp_render_tests PRIVATE opencv_imgcodecs opencv_videoio mdmp_render GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
