@@ -1,7 +1,8 @@
 // Fast approximate antialiasing (after Lottes, FXAA 3.11's "console" variant): a full-screen triangle
 // (background.vert) over the finished opaque + translucent frame, before the overlays. Where the local luma
 // contrast is low the pixel is kept; elsewhere it is blended along the edge, estimated from the luma
-// gradient of the four diagonal neighbours. Costs 5 texture reads on flat pixels, 9 on edges.
+// gradient of the four diagonal neighbours (the pixels, where the original reads 2x2 averages). Costs 5
+// unfiltered texture reads on flat pixels, and 4 filtered ones more on edges.
 // uniforms: u_frame (RGBA8, linear filtering), u_texel (1 / size in pixels)
 uniform sampler2D u_frame;
 uniform vec2 u_texel;
@@ -17,11 +18,14 @@ float luma(vec3 c) { return dot(c, vec3(0.299, 0.587, 0.114)); }
 
 void main() {
     vec2 uv = gl_FragCoord.xy * u_texel;
-    vec4 m = texture(u_frame, uv);
-    float l_nw = luma(texture(u_frame, uv + vec2(-0.5, -0.5) * u_texel).rgb);
-    float l_ne = luma(texture(u_frame, uv + vec2(0.5, -0.5) * u_texel).rgb);
-    float l_sw = luma(texture(u_frame, uv + vec2(-0.5, 0.5) * u_texel).rgb);
-    float l_se = luma(texture(u_frame, uv + vec2(0.5, 0.5) * u_texel).rgb);
+    // The diagonal neighbours themselves (unfiltered reads, clamped to the image): on a software renderer
+    // a filtered read costs several unfiltered ones, and these four are made by every pixel.
+    ivec2 px = ivec2(gl_FragCoord.xy), last = textureSize(u_frame, 0) - 1;
+    vec4 m = texelFetch(u_frame, px, 0);
+    float l_nw = luma(texelFetch(u_frame, clamp(px + ivec2(-1, -1), ivec2(0), last), 0).rgb);
+    float l_ne = luma(texelFetch(u_frame, clamp(px + ivec2(1, -1), ivec2(0), last), 0).rgb);
+    float l_sw = luma(texelFetch(u_frame, clamp(px + ivec2(-1, 1), ivec2(0), last), 0).rgb);
+    float l_se = luma(texelFetch(u_frame, clamp(px + ivec2(1, 1), ivec2(0), last), 0).rgb);
     float l_m = luma(m.rgb);
     float l_min = min(l_m, min(min(l_nw, l_ne), min(l_sw, l_se)));
     float l_max = max(l_m, max(max(l_nw, l_ne), max(l_sw, l_se)));
