@@ -123,11 +123,51 @@ void renderer::prepare_layer(const scene & s, const mat4 & vp) {
         return;
     }
     if (ms_synced_) {
-        restore_rects(t_.fbo_ms.id(), ms_dirty_, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        restore_rects(t_.fbo_ms.id(), ms_dirty_, GL_COLOR_BUFFER_BIT);
+        restore_rects(t_.fbo_ms.id(), ms_dirty_colour_, GL_COLOR_BUFFER_BIT);
+        redraw_layer_depth(s, vp, ms_dirty_);
     } else {
         restore_rects(t_.fbo_ms.id(), {{0, 0, t_.width, t_.height}}, GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
         ms_synced_ = true;
     }
+}
+
+// The layer's depth in the rectangles of fbo_ms, drawn again rather than copied: a software renderer copies
+// depth through a shader that writes it per pixel, dearer than clearing it and drawing the floor's depth
+// (the same vertices and offset as draw_layer, so the same values).
+void renderer::redraw_layer_depth(const scene & s, const mat4 & vp, const std::vector<pixel_rect> & rects) {
+    gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_ms.id());
+    gl_.Viewport(0, 0, t_.width, t_.height);
+    gl_.Enable(GL_SCISSOR_TEST);
+    gl_.DepthMask(GL_TRUE);
+    gl_.Disable(GL_BLEND);
+    gl_.Disable(GL_CULL_FACE);
+    const float far_depth = 1.0f;
+    for (const pixel_rect & r : rects) {
+        if (r[2] <= 0 || r[3] <= 0) continue;
+        gl_.Scissor(r[0], r[1], r[2], r[3]);
+        gl_.ClearBufferfv(GL_DEPTH, 0, &far_depth);
+    }
+    if (s.floor.visible) {
+        gl_.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+        gl_.Enable(GL_DEPTH_TEST);
+        gl_.DepthFunc(GL_LESS);
+        gl_.UseProgram(floor_depth_prog_.id());
+        gl_.UniformMatrix4fv(floor_depth_u_.view_proj, 1, GL_FALSE, vp.data());
+        const float fl[4] = {s.floor.center[0], s.floor.height_m, s.floor.center[2], s.floor.half_size_m};
+        gl_.Uniform4fv(floor_depth_u_.floor, 1, fl);
+        gl_.Enable(GL_POLYGON_OFFSET_FILL);
+        gl_.PolygonOffset(1.0f, 1.0f);
+        gl_.BindVertexArray(floor_quad_.vao.id());
+        for (const pixel_rect & r : rects) {
+            if (r[2] <= 0 || r[3] <= 0) continue;
+            gl_.Scissor(r[0], r[1], r[2], r[3]);
+            gl_.DrawElementsInstanced(GL_TRIANGLES, floor_quad_.n_indices, GL_UNSIGNED_INT, nullptr, 1);
+        }
+        gl_.Disable(GL_POLYGON_OFFSET_FILL);
+        gl_.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    }
+    gl_.Disable(GL_SCISSOR_TEST);
 }
 
 // Copies the layer into fbo where the rectangles are (the scissor test must be off: blits obey it).

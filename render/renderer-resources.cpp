@@ -138,6 +138,8 @@ void renderer::make_programs(bool gles) {
     floor_u_ = {uniform(floor_prog_, "u_view_proj", "floor.vert"), uniform(floor_prog_, "u_floor", "floor.vert"),
                 uniform(floor_prog_, "u_cell", "floor.frag"),      uniform(floor_prog_, "u_color_a", "floor.frag"),
                 uniform(floor_prog_, "u_color_b", "floor.frag"),   uniform(floor_prog_, "u_background", "floor.frag")};
+    floor_depth_prog_ = make_program(gl_, gles, "floor.vert", "depth-only.frag", {"a_position"});
+    floor_depth_u_ = {uniform(floor_depth_prog_, "u_view_proj", "floor.vert"), uniform(floor_depth_prog_, "u_floor", "floor.vert")};
     shadow_prog_ = make_program(gl_, gles, "floor.vert", "shadow.frag", {"a_position"});
     shadow_u_ = {uniform(shadow_prog_, "u_view_proj", "floor.vert"), uniform(shadow_prog_, "u_floor", "floor.vert"),
                  uniform(shadow_prog_, "u_shadows", "shadow.frag"), uniform(shadow_prog_, "u_n_shadows", "shadow.frag")};
@@ -166,7 +168,7 @@ void renderer::make_targets(int width, int height) {
     t_ = targets{}; // the old targets go first
     t_.width = width, t_.height = height;
     layer_key_.clear(), last_key_.clear();
-    ms_dirty_.clear(), post_dirty_.clear();
+    ms_dirty_.clear(), ms_dirty_colour_.clear(), post_dirty_.clear();
     ms_synced_ = post_synced_ = false;
     auto make_target = [&](gl_framebuffer & fbo, gl_renderbuffer & color, gl_renderbuffer & depth, const char * what) {
         fbo = make_framebuffer(gl_);

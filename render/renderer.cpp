@@ -130,7 +130,7 @@ void renderer::finish_frame(const scene & s) {
     if (s.texts.empty()) return;
     if (!text_) text_ = std::make_unique<text_layer>(gl_, caps_.gles, opt_.font_path.empty() ? default_font_path() : opt_.font_path);
     // What the text covers is restored from the layer next frame, where this frame is kept between frames.
-    std::vector<pixel_rect> * dirty = opt_.fxaa ? &post_dirty_ : samples_ == 1 ? &ms_dirty_ : nullptr;
+    std::vector<pixel_rect> * dirty = opt_.fxaa ? &post_dirty_ : samples_ == 1 ? &ms_dirty_colour_ : nullptr;
     text_->draw(s.texts, t_.width, t_.height, true, dirty);
 }
 
@@ -146,6 +146,7 @@ void renderer::render_frame(const scene & s) {
     // Everything below draws inside this rectangle (scissored to it), so the next frame restores only it.
     const pixel_rect geo = geometry_rect(s, vp);
     ms_dirty_.assign(1, geo);
+    ms_dirty_colour_.clear();
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_ms.id());
     gl_.Viewport(0, 0, t_.width, t_.height);
     gl_.Enable(GL_DEPTH_TEST);
@@ -163,7 +164,7 @@ void renderer::render_frame(const scene & s) {
     const pixel_rect oit_rect = draw_translucent(s, vp);
     gl_.Disable(GL_SCISSOR_TEST);
     resolve_and_composite(oit_rect);
-    if (oit_rect[2] > 0) ms_dirty_.push_back(oit_rect); // within geo by construction; restored either way
+    if (oit_rect[2] > 0) ms_dirty_colour_.push_back(oit_rect); // within geo by construction; restored either way
     if (opt_.fxaa) apply_fxaa(oit_rect[2] > 0 ? bounding(geo, oit_rect) : geo);
     finish_frame(s);
     gl_.BindVertexArray(0);

@@ -147,6 +147,7 @@ private:
     void draw_layer(const scene & s, const float * view_proj, GLuint fbo); // background + floor
     void prepare_layer(const scene & s, const mat4 & view_proj);          // fbo_ms holds the layer after it
     void restore_rects(GLuint fbo, const std::vector<pixel_rect> & rects, GLbitfield mask);
+    void redraw_layer_depth(const scene & s, const mat4 & view_proj, const std::vector<pixel_rect> & rects);
     pixel_rect geometry_rect(const scene & s, const mat4 & view_proj); // all that the passes may draw
     static pixel_rect screen_rect(const std::vector<vec3> & points, const mat4 & view_proj, int w, int h);
     bool contact_shadow_quad(const scene & s, float quad[4], std::vector<float> * shadows = nullptr) const;
@@ -175,7 +176,7 @@ private:
     std::vector<float> last_key_, key_scratch_; // the previous frame's key
     // fbo_ms (and fbo_post, with FXAA) equal the layer except in their dirty rectangles (what the last
     // frame drew) while synced; otherwise they are copied whole or drawn straight.
-    std::vector<pixel_rect> ms_dirty_, post_dirty_;
+    std::vector<pixel_rect> ms_dirty_, ms_dirty_colour_, post_dirty_; // colour: what wrote no depth (text, OIT composite)
     bool ms_synced_ = false, post_synced_ = false;
     std::vector<float> shadow_scratch_;
     gl_vertex_array empty_vao_;
@@ -195,6 +196,10 @@ private:
     struct {
         GLint view_proj, floor, cell, color_a, color_b, background;
     } floor_u_{};
+    gl_program floor_depth_prog_; // floor.vert + depth-only.frag
+    struct {
+        GLint view_proj, floor;
+    } floor_depth_u_{};
     struct {
         GLint view_proj, floor, shadows, n_shadows;
     } shadow_u_{};
