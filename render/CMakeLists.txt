@@ -32,6 +32,7 @@ add_library(mdmp_render STATIC
   renderer.cpp
   renderer-resources.cpp
   renderer-layer.cpp
+  renderer-translucent.cpp
   shaders.cpp
   text.cpp
   text-layer.cpp

@@ -153,11 +153,13 @@ private:
     bool contact_shadow_quad(const scene & s, float quad[4], std::vector<float> * shadows = nullptr) const;
     void draw_contact_shadows(const scene & s, const mat4 & view_proj);
     void draw_opaque(const scene & s, const mat4 & view_proj);
-    // Sorted blending into the frame, or OIT accumulation; returns the accumulated rectangle (w = 0: none).
+    // renderer-translucent.cpp: sorted blending into the frame, or OIT accumulation; returns the accumulated
+    // rectangle (w = 0: none).
     std::array<int, 4> draw_translucent(const scene & s, const mat4 & view_proj);
     void resolve_and_composite(const std::array<int, 4> & oit_rect);
     std::array<int, 4> translucent_rect(const scene & s, const mat4 & view_proj); // spheres and translucent meshes
     static instance mesh_instance(const mesh_draw & d);
+    static instance sphere_instance(vec3 centre, float radius_m, const rgba & color);
 
     gl_api gl_;
     gl_caps caps_;
