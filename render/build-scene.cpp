@@ -363,7 +363,9 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
         if (!observed) pred.push_back(h[0]);
         add_trail(s, obs, y, observed_palette[2]);
         add_trail(s, gt, y, gt_palette[2]);
-        if (!observed && opt.show_highlight) add_trail(s, pred, y, pred_palette[2]);
+        // A little higher than the ground truth's: where the two run together the prediction is on top instead
+        // of the two tubes crossing pixel by pixel.
+        if (!observed && opt.show_highlight) add_trail(s, pred, y + 0.003f, pred_palette[2]);
     }
     // Ghosts: earlier frames of the main skeleton, paler with age.
     for (int g = opt.ghosts; g >= 1; --g) {
