@@ -37,7 +37,7 @@ inline mat4 mul(const mat4 & a, const mat4 & b) {
     return r;
 }
 
-// The inverse of m (cofactors over the determinant); the identity's scale when m is singular is not defined.
+// The inverse of m (cofactors over the determinant); all zeros when m is singular.
 inline mat4 inverse(const mat4 & m) {
     mat4 r{};
     r[0] = m[5] * m[10] * m[15] - m[5] * m[11] * m[14] - m[9] * m[6] * m[15] + m[9] * m[7] * m[14] + m[13] * m[6] * m[11] - m[13] * m[7] * m[10];

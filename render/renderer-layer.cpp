@@ -61,6 +61,18 @@ renderer::pixel_rect renderer::geometry_rect(const scene & s, const mat4 & vp) {
     return screen_rect(pts, vp, t_.width, t_.height);
 }
 
+// The floor quad's uniforms (floor.vert) for the bound program, its vertex array, and the depth offset that
+// pushes it back a little so trails and shadows lying on it never z-fight; the caller draws and turns the
+// offset off.
+void renderer::set_floor_uniforms(GLint view_proj_loc, GLint floor_loc, const scene & s, const float * view_proj) {
+    gl_.UniformMatrix4fv(view_proj_loc, 1, GL_FALSE, view_proj);
+    const float fl[4] = {s.floor.center[0], s.floor.height_m, s.floor.center[2], s.floor.half_size_m};
+    gl_.Uniform4fv(floor_loc, 1, fl);
+    gl_.Enable(GL_POLYGON_OFFSET_FILL);
+    gl_.PolygonOffset(1.0f, 1.0f);
+    gl_.BindVertexArray(floor_quad_.vao.id());
+}
+
 void renderer::draw_layer(const scene & s, const float * view_proj, GLuint fbo) {
     gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo);
     gl_.Viewport(0, 0, t_.width, t_.height);
@@ -83,17 +95,11 @@ void renderer::draw_layer(const scene & s, const float * view_proj, GLuint fbo) 
         gl_.Enable(GL_DEPTH_TEST);
         gl_.DepthFunc(GL_LESS);
         gl_.UseProgram(floor_prog_.id());
-        gl_.UniformMatrix4fv(floor_u_.view_proj, 1, GL_FALSE, view_proj);
-        const float fl[4] = {s.floor.center[0], s.floor.height_m, s.floor.center[2], s.floor.half_size_m};
-        gl_.Uniform4fv(floor_u_.floor, 1, fl);
+        set_floor_uniforms(floor_u_.view_proj, floor_u_.floor, s, view_proj);
         gl_.Uniform1f(floor_u_.cell, s.floor.cell_m);
         gl_.Uniform4fv(floor_u_.color_a, 1, s.floor.color_a.data());
         gl_.Uniform4fv(floor_u_.color_b, 1, s.floor.color_b.data());
         gl_.Uniform4fv(floor_u_.background, 1, s.background_bottom.data());
-        // Pushed back a little in depth so trails and shadows lying on it never z-fight.
-        gl_.Enable(GL_POLYGON_OFFSET_FILL);
-        gl_.PolygonOffset(1.0f, 1.0f);
-        gl_.BindVertexArray(floor_quad_.vao.id());
         gl_.DrawElementsInstanced(GL_TRIANGLES, floor_quad_.n_indices, GL_UNSIGNED_INT, nullptr, 1);
         gl_.Disable(GL_POLYGON_OFFSET_FILL);
     }
@@ -153,12 +159,7 @@ void renderer::redraw_layer_depth(const scene & s, const mat4 & vp, const std::v
         gl_.Enable(GL_DEPTH_TEST);
         gl_.DepthFunc(GL_LESS);
         gl_.UseProgram(floor_depth_prog_.id());
-        gl_.UniformMatrix4fv(floor_depth_u_.view_proj, 1, GL_FALSE, vp.data());
-        const float fl[4] = {s.floor.center[0], s.floor.height_m, s.floor.center[2], s.floor.half_size_m};
-        gl_.Uniform4fv(floor_depth_u_.floor, 1, fl);
-        gl_.Enable(GL_POLYGON_OFFSET_FILL);
-        gl_.PolygonOffset(1.0f, 1.0f);
-        gl_.BindVertexArray(floor_quad_.vao.id());
+        set_floor_uniforms(floor_depth_u_.view_proj, floor_depth_u_.floor, s, vp.data());
         for (const pixel_rect & r : rects) {
             if (r[2] <= 0 || r[3] <= 0) continue;
             gl_.Scissor(r[0], r[1], r[2], r[3]);

@@ -61,7 +61,7 @@ renderer::renderer(const gl_caps & caps, gl_loader load, const renderer_options 
     const gl_state_guard guard(gl_, caps_.gles);
     samples_ = std::clamp(opt_.msaa, 1, std::max(1, caps_.max_samples));
     cache_layer_ = !(caps_.gles && samples_ > 1);
-    impostors_ = opt_.sphere_impostors && samples_ == 1;
+    impostors_ = opt_.impostors && samples_ == 1;
     make_programs(caps_.gles);
     oit_ = opt_.weighted_blended_oit;
     set_transparency("turned off (renderer_options::weighted_blended_oit)");

@@ -18,7 +18,7 @@ float oit_weight(float distance_m, float alpha) {
 }
 
 // The corners of every translucent sphere's and mesh's bounding box, projected.
-std::array<int, 4> renderer::translucent_rect(const scene & s, const mat4 & vp) {
+renderer::pixel_rect renderer::translucent_rect(const scene & s, const mat4 & vp) {
     std::vector<vec3> & pts = rect_points_;
     pts.clear();
     for (const sphere_draw & d : s.spheres)
@@ -33,7 +33,7 @@ std::array<int, 4> renderer::translucent_rect(const scene & s, const mat4 & vp) 
     return screen_rect(pts, vp, t_.width, t_.height);
 }
 
-std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) {
+renderer::pixel_rect renderer::draw_translucent(const scene & s, const mat4 & vp) {
     std::vector<size_t> & tmeshes = translucent_meshes_;
     tmeshes.clear();
     for (size_t i = 0; i < s.meshes.size(); ++i)
@@ -81,7 +81,7 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
     gl_.Enable(GL_CULL_FACE);
     gl_.CullFace(GL_BACK);
     gl_.Enable(GL_BLEND);
-    std::array<int, 4> rect{0, 0, 0, 0};
+    pixel_rect rect{0, 0, 0, 0};
     if (!oit_) {
         gl_.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
         draw_all(0.0f);
@@ -117,7 +117,7 @@ std::array<int, 4> renderer::draw_translucent(const scene & s, const mat4 & vp) 
     return rect;
 }
 
-void renderer::resolve_and_composite(const std::array<int, 4> & r) {
+void renderer::resolve_and_composite(const pixel_rect & r) {
     GLuint final_fbo = t_.fbo_ms.id();
     if (samples_ > 1) {
         gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, t_.fbo_ms.id());

@@ -28,7 +28,7 @@ void basis(vec3 y, vec3 & x, vec3 & z) {
     z = cross(x, y);
 }
 
-// The smallest rectangle holding both.
+// The smallest rectangle holding both ({x, y, w, h}).
 std::array<int, 4> bounding(const std::array<int, 4> & a, const std::array<int, 4> & b) {
     const int x0 = std::min(a[0], b[0]), y0 = std::min(a[1], b[1]);
     return {x0, y0, std::max(a[0] + a[2], b[0] + b[2]) - x0, std::max(a[1] + a[3], b[1] + b[3]) - y0};

@@ -54,7 +54,7 @@ struct renderer_options {
     // Spheres (joints, zones) and bones (capsules) ray-cast on one square each instead of tessellated, where
     // the frame has one sample: exact silhouettes and depth for a fraction of a software renderer's cost.
     // MSAA keeps the meshes.
-    bool sphere_impostors = true;
+    bool impostors = true;
     std::string font_path = "";       // text overlays ("": render/text.h default_font_path()); loaded with the first text
 };
 
@@ -148,6 +148,7 @@ private:
     void prepare_layer(const scene & s, const mat4 & view_proj);          // fbo_ms holds the layer after it
     void restore_rects(GLuint fbo, const std::vector<pixel_rect> & rects, GLbitfield mask);
     void redraw_layer_depth(const scene & s, const mat4 & view_proj, const std::vector<pixel_rect> & rects);
+    void set_floor_uniforms(GLint view_proj_loc, GLint floor_loc, const scene & s, const float * view_proj);
     pixel_rect geometry_rect(const scene & s, const mat4 & view_proj); // all that the passes may draw
     static pixel_rect screen_rect(const std::vector<vec3> & points, const mat4 & view_proj, int w, int h);
     bool contact_shadow_quad(const scene & s, float quad[4], std::vector<float> * shadows = nullptr) const;
@@ -155,9 +156,9 @@ private:
     void draw_opaque(const scene & s, const mat4 & view_proj);
     // renderer-translucent.cpp: sorted blending into the frame, or OIT accumulation; returns the accumulated
     // rectangle (w = 0: none).
-    std::array<int, 4> draw_translucent(const scene & s, const mat4 & view_proj);
-    void resolve_and_composite(const std::array<int, 4> & oit_rect);
-    std::array<int, 4> translucent_rect(const scene & s, const mat4 & view_proj); // spheres and translucent meshes
+    pixel_rect draw_translucent(const scene & s, const mat4 & view_proj);
+    void resolve_and_composite(const pixel_rect & oit_rect);
+    pixel_rect translucent_rect(const scene & s, const mat4 & view_proj); // spheres and translucent meshes
     static instance mesh_instance(const mesh_draw & d);
     static instance sphere_instance(vec3 centre, float radius_m, const rgba & color);
 

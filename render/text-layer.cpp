@@ -18,6 +18,35 @@ GLint uniform(const gl_api & gl, const gl_program & p, const char * name) {
     return l;
 }
 
+// Quad rectangles merged while they overlap or lie within a few pixels of each other, clipped to the image.
+void add_covered(const std::vector<text_quad> & quads, int width, int height, bool top_row_first, std::vector<std::array<int, 4>> & out) {
+    constexpr int gap = 6;
+    std::vector<std::array<int, 4>> boxes; // x0, y0, x1, y1
+    auto near = [](const std::array<int, 4> & a, const std::array<int, 4> & b) {
+        return a[0] <= b[2] + gap && b[0] <= a[2] + gap && a[1] <= b[3] + gap && b[1] <= a[3] + gap;
+    };
+    for (const text_quad & q : quads) {
+        std::array<int, 4> b{std::max(q.x, 0), std::max(q.y, 0), std::min(q.x + q.w, width), std::min(q.y + q.h, height)};
+        if (b[2] <= b[0] || b[3] <= b[1]) continue;
+        // Absorb every box it touches (repeatedly: a grown box may reach others).
+        for (bool merged = true; merged;) {
+            merged = false;
+            for (size_t i = 0; i < boxes.size(); ++i)
+                if (near(boxes[i], b)) {
+                    b = {std::min(b[0], boxes[i][0]), std::min(b[1], boxes[i][1]), std::max(b[2], boxes[i][2]), std::max(b[3], boxes[i][3])};
+                    boxes.erase(boxes.begin() + std::ptrdiff_t(i));
+                    merged = true;
+                    break;
+                }
+        }
+        boxes.push_back(b);
+    }
+    for (const auto & b : boxes) {
+        const int y = top_row_first ? b[1] : height - b[3];
+        out.push_back({b[0], y, b[2] - b[0], b[3] - b[1]});
+    }
+}
+
 } // namespace
 
 text_layer::text_layer(const gl_api & gl, bool gles, const std::string & font_path) : gl_(gl), glyphs_(font_path) {
@@ -83,39 +112,6 @@ void text_layer::upload() {
     check_gl(gl_, "uploading the glyph atlas");
     dirty_ = false;
 }
-
-namespace {
-
-// Quad rectangles merged while they overlap or lie within a few pixels of each other, clipped to the image.
-void add_covered(const std::vector<text_quad> & quads, int width, int height, bool top_row_first, std::vector<std::array<int, 4>> & out) {
-    constexpr int gap = 6;
-    std::vector<std::array<int, 4>> boxes; // x0, y0, x1, y1
-    auto near = [](const std::array<int, 4> & a, const std::array<int, 4> & b) {
-        return a[0] <= b[2] + gap && b[0] <= a[2] + gap && a[1] <= b[3] + gap && b[1] <= a[3] + gap;
-    };
-    for (const text_quad & q : quads) {
-        std::array<int, 4> b{std::max(q.x, 0), std::max(q.y, 0), std::min(q.x + q.w, width), std::min(q.y + q.h, height)};
-        if (b[2] <= b[0] || b[3] <= b[1]) continue;
-        // Absorb every box it touches (repeatedly: a grown box may reach others).
-        for (bool merged = true; merged;) {
-            merged = false;
-            for (size_t i = 0; i < boxes.size(); ++i)
-                if (near(boxes[i], b)) {
-                    b = {std::min(b[0], boxes[i][0]), std::min(b[1], boxes[i][1]), std::max(b[2], boxes[i][2]), std::max(b[3], boxes[i][3])};
-                    boxes.erase(boxes.begin() + std::ptrdiff_t(i));
-                    merged = true;
-                    break;
-                }
-        }
-        boxes.push_back(b);
-    }
-    for (const auto & b : boxes) {
-        const int y = top_row_first ? b[1] : height - b[3];
-        out.push_back({b[0], y, b[2] - b[0], b[3] - b[1]});
-    }
-}
-
-} // namespace
 
 void text_layer::draw(const std::vector<text_overlay> & texts, int width, int height, bool top_row_first,
                       std::vector<std::array<int, 4>> * covered) {

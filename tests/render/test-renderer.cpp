@@ -303,7 +303,7 @@ TEST_F(Render, SphereImpostorsAreExactSpheres) {
     s.camera.eye = {0, 0, d}, s.camera.target = {0, 0, 0};
     s.skeletons.push_back({.joints = {{0, 0, 0}}, .parents = {-1}, .colors = {{0.9f, 0.1f, 0.1f, 1}}, .joint_radius_m = r});
     renderer_options imp{.width = w, .height = h, .msaa = 1}, tess = imp;
-    tess.sphere_impostors = false;
+    tess.impostors = false;
     const std::array<int, 3> bg{242, 242, 245}, red{200, 40, 40};
     // A sphere on the axis projects to a disc of radius f * r / sqrt(d^2 - r^2) pixels.
     const double f = 0.5 * h / std::tan(s.camera.fov_y_deg * std::numbers::pi / 360.0);
@@ -327,7 +327,7 @@ TEST_F(Render, SphereImpostorsDepthAndShadingMatchMeshes) {
                            .joint_radius_m = 0.35f,
                            .bone_radius_m = 0.05f});
     renderer_options imp{.width = w, .height = h, .msaa = 1}, tess = imp;
-    tess.sphere_impostors = false;
+    tess.impostors = false;
     const auto a = rgba_frame(ctx_, s, imp), b = rgba_frame(ctx_, s, tess);
     const std::array<int, 3> floor{210, 212, 216}, red{200, 40, 40}, blue{40, 60, 200};
     const int red_a = pixels_near(a, red, floor), red_b = pixels_near(b, red, floor);
@@ -373,7 +373,7 @@ TEST_F(Render, CapsuleImpostorsMatchTubesAndSpheres) {
             b.joints.push_back({0.1f, 0.9f, 3.5f}), b.parents.push_back(1), b.colors.push_back({0.8f, 0.6f, 0.1f, 1});
         }
         renderer_options imp{.width = w, .height = h, .msaa = 1}, tess = imp;
-        tess.sphere_impostors = false;
+        tess.impostors = false;
         const auto a = rgba_frame(ctx_, s, imp), b = rgba_frame(ctx_, s, tess);
         scene empty = s;
         empty.skeletons.clear();

@@ -139,7 +139,6 @@ class EndToEnd(unittest.TestCase):
             for (ka, va), (kb, vb) in zip(ma.state_dict().items(), mb.state_dict().items()):
                 self.assertEqual(ka, kb)
                 torch.testing.assert_close(va, vb, rtol=0, atol=1e-6)
-            # and a fresh model (same seed) is not: --init really loaded the trained weights
             # --init-model: a model file's weights (and normalisation), EMA on, velocity loss on.
             third = os.path.join(d, "c.safetensors")
             with contextlib.redirect_stdout(io.StringIO()):
@@ -148,6 +147,7 @@ class EndToEnd(unittest.TestCase):
             mc, _, _ = mdmp_ref.load_model(third)
             for va, vc in zip(ma.state_dict().values(), mc.state_dict().values()):
                 torch.testing.assert_close(va, vc, rtol=0, atol=1e-6)
+            # and a fresh model (same seed) is not: --init really loaded the trained weights
             fresh = mdmp_ref.build_model(cfg, seed=10)
             diff = max(float((p - q).abs().max()) for p, q in zip(fresh.state_dict().values(), ma.state_dict().values()))
             self.assertGreater(diff, 1e-5)
