@@ -1,6 +1,8 @@
 // Engine benchmarks at full MDMP size (263 features, 196 frames, latent 512, 8 layers, 4 heads, ff 1024).
 // A random-weight model file is written once to $TMPDIR; the PyTorch peer (bench/torch_peer.py) loads the
 // same file. GFLOP/s counts GEMM FLOPs only (engine/network/forward.cpp: forward_flops).
+#include "engine/network/attention.h"
+#include "engine/network/forward.h"
 #include "engine/network/gemm.h"
 #include "engine/network/gemm-backend.h"
 #include "engine/network/model.h"
@@ -161,6 +163,40 @@ void BM_forward(benchmark::State & state) {
     state.counters["threads"] = pool().size();
 }
 
+// One layer's attention at batch 20: 20 samples × 4 heads as pool tasks, S = 197 (hd 64: the built-in
+// model; 128: full size), fused (attention.h) or as two library GEMMs and a row softmax on the backend.
+void BM_attention(benchmark::State & state) {
+    const int hd = int(state.range(0));
+    if (backend_skipped(state, state.range(1))) return;
+    const gemm_options o = backend_arg(state.range(1));
+    const bool fused = state.range(2) != 0;
+    const int B = 20, H = 4, S = 197, D = H * hd;
+    fvec qkv(size_t(B) * S * 3 * D), out(size_t(B) * S * D);
+    std::mt19937 rng(3);
+    std::normal_distribution<float> n;
+    for (auto & v : qkv) v = n(rng);
+    const size_t stride = (attention_scratch_floats(S, hd) + 15) / 16 * 16;
+    fvec scratch(stride * size_t(pool().size()));
+    const float scale = 1.0f / std::sqrt(float(hd));
+    auto layer = [&] {
+        pool().run(B * H, [&](int task, int thread) {
+            const int b = task / H, h = task % H;
+            const float * q = qkv.data() + size_t(b) * S * 3 * D + size_t(h) * hd;
+            float * o_ = out.data() + size_t(b) * S * D + size_t(h) * hd;
+            float * sc = scratch.data() + size_t(thread) * stride;
+            if (fused) attention_head(o, S, hd, q, q + D, q + 2 * D, 3 * D, scale, o_, D, sc);
+            else attention_head_unfused(o, S, hd, q, q + D, q + 2 * D, 3 * D, scale, o_, D, sc);
+        });
+    };
+    layer();
+    for (auto _ : state) {
+        layer();
+        benchmark::DoNotOptimize(out.data());
+    }
+    state.counters["fused"] = fused && attention_fused(o.precision, hd) ? 1 : 0;
+    state.counters["GFLOP/s"] = benchmark::Counter(4.0 * S * S * hd * B * H, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);
+}
+
 // 50-step sample; text=1: working text with guidance 2.5 (two passes per step, batched);
 // text=0: upstream-converted model (text masked, one pass).
 void BM_sample(benchmark::State & state) {
@@ -281,6 +317,7 @@ BENCHMARK(BM_gemm_ceiling)->Args({2048, 0})->Args({2048, 1})->Args({2048, 2})->U
 BENCHMARK(BM_sgemm_peak)->Arg(2048)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_forward)->Args({1, 0})->Args({2, 0})->Args({20, 0})->Args({1, 1})->Args({20, 1})->Args({1, 2})->Args({20, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_attention)->ArgsProduct({{64, 128}, {0, 1, 2}, {0, 1}})->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_sample)->Args({1, 1, 0})->Args({10, 1, 0})->Args({1, 0, 0})->Args({10, 0, 0})->Args({10, 0, 1})->Args({10, 0, 2})
     ->Unit(benchmark::kSecond)->UseRealTime()->Iterations(1);
 BENCHMARK(BM_builtin_predict)->Args({0, 0})->Args({0, 1})->Args({0, 2})->Args({1, 0})->Args({1, 1})->Args({1, 2})

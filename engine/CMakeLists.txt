@@ -1,7 +1,7 @@
 add_library(mdmp_engine STATIC
   core/atomic-file.cpp core/error.cpp core/option-table.cpp core/sha256.cpp core/thread-pool.cpp
   formats/npy.cpp formats/npz.cpp formats/safetensors.cpp
-  network/forward.cpp network/gemm.cpp network/gemm-backend.cpp network/gemm-onednn.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
+  network/attention.cpp network/forward.cpp network/gemm.cpp network/gemm-backend.cpp network/gemm-onednn.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
   diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
   prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/prefix-join.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
@@ -22,7 +22,7 @@ if(MDMP_HAVE_ONEDNN)
   set_source_files_properties(network/gemm-onednn.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ONEDNN=1)
 endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+  set_source_files_properties(network/kernels.cpp network/attention.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 endif()
 
 # Rigged meshes are read with assimp (libassimp-dev) when it is there; without it only the procedural body.

@@ -11,6 +11,7 @@ add_executable(mdmp_tests
   engine/formats/test-npy.cpp
   engine/formats/test-npz.cpp
   engine/formats/test-safetensors.cpp
+  engine/network/test-attention.cpp
   engine/network/test-forward.cpp
   engine/network/test-gemm.cpp
   engine/network/test-gemm-backend.cpp

@@ -1,6 +1,7 @@
 #include "engine/network/forward.h"
 
 #include "engine/core/error.h"
+#include "engine/network/attention.h"
 #include "engine/network/gemm.h"
 #include "engine/network/kernels.h"
 #include "engine/network/tensor-names.h"
@@ -41,9 +42,9 @@ forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, g
     attn.resize(B * S * D);
     tmp.resize(B * S * D);
     ff.resize(B * S * size_t(c.ff_size));
-    // Per-thread score buffers start at the same 64-byte phase, so a task's result (Eigen's reductions
-    // peel by alignment) does not depend on which thread ran it.
-    scores_stride = (S * S + 15) / 16 * 16;
+    // Per-thread attention scratch starts at the same 64-byte phase, so a task's result (Eigen's
+    // reductions peel by alignment) does not depend on which thread ran it.
+    scores_stride = (attention_scratch_floats(int(S), c.head_dim()) + 15) / 16 * 16;
     scores.resize(size_t(p.size()) * scores_stride + 16);
     support.resize(B * S * std::max<size_t>(D, size_t(c.out_feats())));
     tok.resize(B * D);
@@ -188,11 +189,8 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
             const float * q = st.qkv.data() + size_t(b) * S * 3 * D + size_t(hh) * hd;
             const float * k = q + D;
             const float * v = q + 2 * D;
-            float * sc = st.scores.data() + size_t(thread) * st.scores_stride;
-            gemm_run(g, true, S, S, hd, q, 3 * D, k, nullptr, 3 * D, sc, S);
-            for (size_t i = 0; i < size_t(S) * S; ++i) sc[i] *= scale;
-            softmax_rows(sc, S, S, S);
-            gemm_run(g, false, S, hd, S, sc, S, v, nullptr, 3 * D, st.attn.data() + size_t(b) * S * D + size_t(hh) * hd, D);
+            attention_head(g, S, hd, q, k, v, 3 * D, scale, st.attn.data() + size_t(b) * S * D + size_t(hh) * hd, D,
+                           st.scores.data() + size_t(thread) * st.scores_stride);
         });
         clk.mark(forward_profile::attention);
         linear(g, pool, st.attn.data(), M, D, L.out_w.data(), w16.out, D, L.out_b.data(), st.tmp.data());

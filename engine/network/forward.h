@@ -77,7 +77,7 @@ struct forward_state {
     fvec attn;    // [B, S, D]
     fvec tmp;     // [B, S, D]
     fvec ff;      // [B, S, ff]
-    fvec scores;  // [threads, S, S], rows of thread k at k·scores_stride
+    fvec scores;  // attention scratch per thread (attention.h), thread k's at k·scores_stride
     size_t scores_stride = 0;
     fvec support; // [B, S, max(D, Fo)]
     fvec tok;     // [B, D]
