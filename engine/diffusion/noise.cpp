@@ -86,4 +86,12 @@ void noise_source::fill(int draw, int rep, float * out, int64_t n) const {
     }
 }
 
+void noise_source::fill_reps(thread_pool & pool, int draw, int reps, float * out, int64_t n) const {
+    if (type == kind::injected || reps < 2) { // a copy, or one stream: nothing to split
+        for (int r = 0; r < reps; ++r) fill(draw, r, out + r * n, n);
+        return;
+    }
+    pool.run(reps, [&](int r, int) { fill(draw, r, out + r * n, n); });
+}
+
 } // namespace mdmp

@@ -7,6 +7,8 @@
 //
 // Injected: float32 [T+1, R, N, F] in the same draw order (see docs/sampling.md).
 #pragma once
+#include "engine/core/thread-pool.h"
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,6 +30,9 @@ struct noise_source {
 
     // Writes n standard normals for (draw, rep) into out.
     void fill(int draw, int rep, float * out, int64_t n) const;
+    // The same for reps 0..reps-1, rep r's at out + r·n; seeded streams are drawn in parallel on the pool
+    // (each is its own stream, so the values do not depend on the thread count).
+    void fill_reps(thread_pool & pool, int draw, int reps, float * out, int64_t n) const;
 };
 
 } // namespace mdmp

@@ -1,6 +1,7 @@
 #include "engine/diffusion/sampler.h"
 
 #include "engine/core/error.h"
+#include "engine/network/kernels.h"
 
 #include <algorithm>
 #include <cmath>
@@ -19,6 +20,8 @@ sampler::sampler(const mdmp_model & model, thread_pool & pool, int max_reps, gem
     keep_b_.resize(B);
     out_.resize(B * size_t(c.n_frames) * c.out_feats());
     tb_.resize(B);
+    sd_stride_ = (size_t(c.n_feats) + 15) / 16 * 16;
+    sd_.resize(sd_stride_ * size_t(pool.size()));
 }
 
 int sampler::passes(float guidance, bool has_text) const { return model_.config.guidance_active(guidance) && has_text ? 2 : 1; }
@@ -78,22 +81,25 @@ void sampler::step(int t, int R, const float * x_t, const float * motion, bool m
     const float min_log = sched_.min_log[size_t(t)], max_log = sched_.max_log[size_t(t)], fixed = sched_.fixed_large_log[size_t(t)];
     const float nonzero = t != 0 ? 1.0f : 0.0f;
     const bool lv = c.learned_variance;
-    pool_.parallel_for(int64_t(R) * N, 64, [&](int64_t r0, int64_t r1, int) {
+    pool_.parallel_for(int64_t(R) * N, 64, [&](int64_t r0, int64_t r1, int thread) {
+        float * sd = sd_.data() + size_t(thread) * sd_stride_;
         for (int64_t row = r0; row < r1; ++row) {
             const float * o = out_.data() + row * Fo;
             const size_t base = size_t(row) * F;
             for (int j = 0; j < F; ++j) {
-                const size_t i = base + size_t(j);
-                const float pred = o[j];
                 float lvar = fixed;
                 if (lv) {
                     const float frac = std::clamp((o[F + j] + 1.0f) / 2.0f, 1e-5f, 1.0f);
                     lvar = frac * max_log + (1.0f - frac) * min_log;
                 }
-                const float mean = c1 * pred + c2 * x_t[i];
-                x0[i] = pred;
-                logvar[i] = lvar;
-                next[i] = mean + nonzero * std::exp(0.5f * lvar) * noise[i];
+                x0[base + size_t(j)] = o[j];
+                logvar[base + size_t(j)] = lvar;
+                sd[j] = 0.5f * lvar;
+            }
+            exp_in_place(sd, size_t(F));
+            for (int j = 0; j < F; ++j) {
+                const size_t i = base + size_t(j);
+                next[i] = c1 * o[j] + c2 * x_t[i] + nonzero * sd[j] * noise[i];
             }
         }
     });
@@ -125,7 +131,7 @@ sample_result sampler::run(const sample_request & req) {
     res.guidance = guidance;
     res.forwards_per_step = passes(guidance, req.text_embed != nullptr);
     std::vector<float> x(RNF), next(RNF), x0(RNF), logvar(RNF), noise(RNF);
-    for (int r = 0; r < R; ++r) req.noise->fill(0, r, x.data() + size_t(r) * NF, int64_t(NF));
+    req.noise->fill_reps(pool_, 0, R, x.data(), int64_t(NF));
     if (req.record_steps) {
         res.rec_xt.resize(size_t(T) * RNF);
         res.rec_x0.resize(size_t(T) * RNF);
@@ -133,7 +139,7 @@ sample_result sampler::run(const sample_request & req) {
     }
     for (int k = 0; k < T; ++k) {
         const int t = T - 1 - k;
-        for (int r = 0; r < R; ++r) req.noise->fill(k + 1, r, noise.data() + size_t(r) * NF, int64_t(NF));
+        req.noise->fill_reps(pool_, k + 1, R, noise.data(), int64_t(NF));
         step(t, R, x.data(), req.motion, req.motion_per_rep, prefix, req.text_embed, guidance, noise.data(), x0.data(), logvar.data(), next.data());
         if (req.record_steps) {
             std::memcpy(res.rec_xt.data() + size_t(k) * RNF, x.data(), RNF * sizeof(float));

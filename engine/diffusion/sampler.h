@@ -80,6 +80,8 @@ private:
     forward_state fwd_;
     std::vector<float> xb_, motion_b_, text_b_, keep_b_, out_;
     std::vector<int64_t> tb_;
+    fvec sd_;                 // per thread: one row of standard deviations (64-byte aligned rows)
+    size_t sd_stride_ = 0;
 };
 
 } // namespace mdmp

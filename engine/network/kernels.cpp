@@ -43,6 +43,11 @@ void silu(float * x, size_t n) {
     a = a / (1.0f + (-a).exp());
 }
 
+void exp_in_place(float * x, size_t n) {
+    arr a(x, Eigen::Index(n));
+    a = a.exp();
+}
+
 void softmax_rows(float * X, int rows, int cols, int ld) {
     for (int r = 0; r < rows; ++r) {
         arr x(X + size_t(r) * ld, cols);

@@ -13,6 +13,8 @@ void gelu(float * x, size_t n);
 void relu(float * x, size_t n);
 // SiLU: x·sigmoid(x).
 void silu(float * x, size_t n);
+// x = exp(x) in place, vectorised (results depend on x's 64-byte phase: pass aligned rows).
+void exp_in_place(float * x, size_t n);
 // Row-wise softmax in place.
 void softmax_rows(float * X, int rows, int cols, int ld);
 

@@ -52,3 +52,21 @@ TEST(Noise, InjectedChecksShapeAndValues) {
     v[7] = INFINITY;
     expect_error([&] { noise_source::injected_from(v, {3, 2, 4, 5}, 2, 2, 4, 5, "noise.npy"); }, {"noise.npy", "NaN or Inf", "7"});
 }
+
+TEST(Noise, FillRepsOnThePoolEqualsOneStreamAtATime) {
+    // The sampler draws every repetition's noise in parallel: the values must be each stream's own.
+    const int reps = 7, n = 1001;
+    noise_source a = noise_source::seeded_with(10);
+    std::vector<float> serial(size_t(reps) * n), pooled(size_t(reps) * n, -1.0f), one(size_t(reps) * n, -1.0f);
+    for (int r = 0; r < reps; ++r) a.fill(5, r, serial.data() + size_t(r) * n, n);
+    thread_pool pool(3), single(1);
+    a.fill_reps(pool, 5, reps, pooled.data(), n);
+    a.fill_reps(single, 5, reps, one.data(), n);
+    EXPECT_EQ(serial, pooled);
+    EXPECT_EQ(serial, one);
+    // Injected noise goes through the same call: a copy of its slice per repetition.
+    noise_source inj = noise_source::injected_from(serial, {1, reps, 1, n}, 0, reps, 1, n, "test");
+    std::vector<float> copy(serial.size());
+    inj.fill_reps(pool, 0, reps, copy.data(), n);
+    EXPECT_EQ(serial, copy);
+}
