@@ -48,7 +48,10 @@ void sampler::step(int t, int R, const float * x_t, const float * motion, bool m
     for (int p = 0; p < P; ++p) {
         std::memcpy(xb_.data() + size_t(p) * R * NF, x_t, size_t(R) * NF * sizeof(float));
         for (int r = 0; r < R; ++r) {
-            if (motion) std::memcpy(motion_b_.data() + (size_t(p) * R + r) * NF, motion + (motion_per_rep ? size_t(r) * NF : 0), NF * sizeof(float));
+            // Only the prefix frames of the observed motion reach the network (forward.h).
+            if (motion)
+                std::memcpy(motion_b_.data() + (size_t(p) * R + r) * NF, motion + (motion_per_rep ? size_t(r) * NF : 0),
+                            size_t(std::clamp(prefix, 0, N)) * F * sizeof(float));
             keep_b_[size_t(p * R + r)] = p == 0 && text_embed ? 1.0f : 0.0f;
             if (c.text_cond) {
                 float * row = text_b_.data() + size_t(p * R + r) * c.text_embed_dim;
@@ -68,14 +71,9 @@ void sampler::step(int t, int R, const float * x_t, const float * motion, bool m
     in.text_keep = keep_b_.data();
     forward(fwd_, in, out_.data());
 
-    // Guidance on all output channels, before the variance mapping.
+    // Guidance on all output channels, before the variance mapping (per row, in the loop below).
     const size_t RNFo = size_t(R) * N * Fo;
-    if (P == 2) {
-        const float s = guidance;
-        float * cond = out_.data();
-        const float * unc = out_.data() + RNFo;
-        for (size_t i = 0; i < RNFo; ++i) cond[i] = unc[i] + s * (cond[i] - unc[i]);
-    }
+    const float s = guidance;
 
     const float c1 = sched_.coef1[size_t(t)], c2 = sched_.coef2[size_t(t)];
     const float min_log = sched_.min_log[size_t(t)], max_log = sched_.max_log[size_t(t)], fixed = sched_.fixed_large_log[size_t(t)];
@@ -84,7 +82,11 @@ void sampler::step(int t, int R, const float * x_t, const float * motion, bool m
     pool_.parallel_for(int64_t(R) * N, 64, [&](int64_t r0, int64_t r1, int thread) {
         float * sd = sd_.data() + size_t(thread) * sd_stride_;
         for (int64_t row = r0; row < r1; ++row) {
-            const float * o = out_.data() + row * Fo;
+            float * o = out_.data() + row * Fo;
+            if (P == 2) {
+                const float * unc = o + RNFo;
+                for (int j = 0; j < Fo; ++j) o[j] = unc[j] + s * (o[j] - unc[j]);
+            }
             const size_t base = size_t(row) * F;
             for (int j = 0; j < F; ++j) {
                 float lvar = fixed;

@@ -16,7 +16,7 @@ struct forward_inputs {
     int batch = 1;
     const float * x = nullptr;          // [B, N, F] noisy motion x_t (normalised)
     const int64_t * t = nullptr;        // [B] timesteps, 0 .. T-1
-    const float * motion = nullptr;     // [B, N, F] observed motion (normalised); frames < prefix replace x_t's. nullptr: no prefix
+    const float * motion = nullptr;     // [B, N, F] observed motion (normalised); frames < prefix replace x_t's (only they are read). nullptr: no prefix
     int prefix_frames = 0;
     const float * text_embed = nullptr; // [B, E]; nullptr = all masked. Ignored with text_always_masked
     const float * text_keep = nullptr;  // [B] 1 = use text, 0 = masked; nullptr = all used
