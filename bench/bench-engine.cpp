@@ -178,6 +178,7 @@ void BM_attention(benchmark::State & state) {
     const size_t stride = (attention_scratch_floats(S, hd) + 15) / 16 * 16;
     fvec scratch(stride * size_t(pool().size()));
     const float scale = 1.0f / std::sqrt(float(hd));
+    blas_use_caller_threads(); // as forward_state does: OpenBLAS in the calling thread
     auto layer = [&] {
         pool().run(B * H, [&](int task, int thread) {
             const int b = task / H, h = task % H;
