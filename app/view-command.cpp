@@ -1,6 +1,7 @@
 // `mdmp view`: the desktop viewer (viewer/viewer.h). This file parses and prints; the window, the UI and
 // the offline fallback are in viewer/.
 #include "app/commands.h"
+#include "engine/network/gemm-backend.h"
 #include "viewer/viewer.h"
 
 #include <string>
@@ -20,6 +21,8 @@ const option_table & view_options() {
             {.name = "text", .type = t::string, .value_name = "T", .help = "text prompt of the first prediction"},
             {.name = "reps", .type = t::integer, .default_text = "10", .min = 1, .max = max_reps, .value_name = "R", .help = "repetitions of the first prediction"},
             {.name = "seed", .type = t::integer, .default_text = "10", .min = 0, .value_name = "S", .help = "noise seed of the first prediction"},
+            {.name = "precision", .type = t::choice, .default_text = "fp32", .choices = "fp32|bf16",
+             .help = "matrix products of the predictions: fp32, or bf16 (faster, opt-in; needs oneDNN)"},
             {.name = "calibration", .type = t::string, .value_name = "FILE.json", .help = "calibrated zones instead of k\u00b7\u03c3 (mdmp eval --calibrate, docs/evaluation.md)"},
             {.name = "headless", .help = "no window: render the view into --out (as without a display)"},
             {.name = "out", .type = t::string, .default_text = "mdmp-view", .value_name = "DIR", .help = "where the headless view goes (view.mp4, frames/, still.png)"},
@@ -44,6 +47,7 @@ int cmd_view(int argc, char ** argv) {
     o.text = v.text("text");
     o.reps = int(v.integer("reps"));
     o.seed = v.integer("seed");
+    o.bf16 = parse_gemm_options("auto", v.text("precision"), "--precision").precision == gemm_precision::bf16;
     o.headless = v.flag("headless");
     o.out_dir = v.text("out");
     o.ui_script = v.text("ui-script");

@@ -3,6 +3,7 @@
 #include "viewer/panels.h"
 
 #include "engine/motion/skeleton.h"
+#include "engine/network/gemm-onednn.h"
 #include "viewer/timeline.h"
 
 #define GLFW_INCLUDE_NONE
@@ -68,6 +69,16 @@ void predict_panel(viewer_state & s, panel_actions & out) {
     int seed = int(p.seed);
     if (ImGui::InputInt("seed", &seed)) p.seed = uint64_t(std::max(0, seed));
     ImGui::Checkbox("show each step's x0 live", &p.live_x0);
+    {
+        const bool can = onednn_available();
+        bool fast = p.precision == gemm_precision::bf16 && can;
+        ImGui::BeginDisabled(!can);
+        if (ImGui::Checkbox("bf16 (faster)", &fast)) p.precision = fast ? gemm_precision::bf16 : gemm_precision::fp32;
+        ImGui::EndDisabled();
+        help_marker(can ? "Matrix products in bfloat16 (f32 accumulation): about 1.6x faster on CPUs with AVX512-BF16. The futures "
+                          "differ from fp32's by about 0.5 % of the feature scale; fp32 is the reference."
+                        : "bf16 needs oneDNN, which this build does not have.");
+    }
     if (!p.running) {
         if (ImGui::Button("Predict", {-1, 0})) out.predict = true;
     } else {

@@ -40,6 +40,7 @@ prediction_request base_request(const predict_state & p) {
     req.reps = p.reps;
     req.seed = p.seed;
     req.guidance = p.guidance;
+    req.gemm = {gemm_backend::automatic, p.precision};
     req.keep_steps = true; // the denoising slider of the result
     return req;
 }

@@ -57,7 +57,7 @@ void check_name(const std::string & where, const std::string & ptr, const json &
 }
 
 void check_predict(const std::string & where, const std::string & ptr, const json & v) {
-    if (!v.is_object()) bad(where, ptr, "must be an object {text, reps, seed, guidance, model, input, prefix_start}");
+    if (!v.is_object()) bad(where, ptr, "must be an object {text, reps, seed, guidance, precision, model, input, prefix_start}");
     for (const auto & [k, x] : v.items()) {
         const std::string p = ptr + "/" + k;
         if (k == "text" || k == "model" || k == "input") {
@@ -66,8 +66,10 @@ void check_predict(const std::string & where, const std::string & ptr, const jso
             if (!x.is_number_integer() || x.get<int64_t>() < (k == "reps" ? 1 : 0)) bad(where, p, k == "reps" ? "must be an integer >= 1" : "must be an integer >= 0");
         } else if (k == "guidance") {
             if (!x.is_number()) bad(where, p, "must be a number");
+        } else if (k == "precision") {
+            check_name(where, p, x, {"fp32", "bf16"});
         } else {
-            bad(where, p, "unknown key (text, reps, seed, guidance, model, input, prefix_start)");
+            bad(where, p, "unknown key (text, reps, seed, guidance, precision, model, input, prefix_start)");
         }
     }
 }
@@ -195,7 +197,8 @@ json state_to_json(const viewer_state & s) {
                     {"target", {c.target[0], c.target[1], c.target[2]}}, {"fov_y_deg", c.fov_y_deg}, {"follow_root", c.follow_root},
                     {"framed", c.framed}, {"preset", camera_names[size_t(c.preset)]}}},
         {"predict", {{"model", p.model_path}, {"input", p.input_path}, {"prefix_start", p.prefix_start}, {"text", p.text},
-                     {"guidance", p.guidance}, {"reps", p.reps}, {"seed", p.seed}, {"running", p.running}, {"step", p.step},
+                     {"guidance", p.guidance}, {"precision", gemm_precision_name(p.precision)}, {"reps", p.reps}, {"seed", p.seed},
+                     {"running", p.running}, {"step", p.step},
                      {"steps", p.steps}, {"live_x0", p.live_x0}, {"error", p.error}}},
         {"denoise", {{"active", s.denoise.active}, {"step", s.denoise.step}, {"playing", s.denoise.playing}}},
         {"inspect", {{"joint", s.inspect.joint}, {"hovered", s.inspect.hovered}}},
@@ -254,6 +257,7 @@ void set_predict(predict_state & p, const json & v) {
     if (v.contains("reps")) p.reps = v["reps"].get<int>();
     if (v.contains("seed")) p.seed = v["seed"].get<uint64_t>();
     if (v.contains("guidance")) p.guidance = v["guidance"].get<float>();
+    if (v.contains("precision")) p.precision = v["precision"] == "bf16" ? gemm_precision::bf16 : gemm_precision::fp32;
     if (v.contains("model")) p.model_path = v["model"].get<std::string>();
     if (v.contains("input")) p.input_path = v["input"].get<std::string>();
     if (v.contains("prefix_start")) p.prefix_start = v["prefix_start"].get<int>();

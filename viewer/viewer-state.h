@@ -2,6 +2,7 @@
 // state exists). Plain data only: the window, GL and the engine thread live elsewhere
 // (viewer/viewer.h, viewer/predict-session.h), so scripts and tests drive the same struct.
 #pragma once
+#include "engine/network/gemm-backend.h"
 #include "engine/prediction/results.h"
 #include "render/build-scene.h"
 #include "render/scene.h"
@@ -70,6 +71,7 @@ struct predict_state {
     float guidance = -1;                  // < 0: the model's
     int reps = 10;
     uint64_t seed = 10;
+    gemm_precision precision = gemm_precision::fp32; // bf16: faster matrix products, opt-in (docs/benchmarks.md)
     bool running = false;
     int step = 0, steps = 0;              // progress of the running prediction
     bool live_x0 = true;                  // show each step's x̂0 while it is computed

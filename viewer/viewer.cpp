@@ -29,6 +29,7 @@ bool initial_state(const viewer_options & o, viewer_state & s) {
     s.predict.text = o.text;
     s.predict.reps = o.reps;
     s.predict.seed = uint64_t(o.seed);
+    s.predict.precision = o.bf16 ? gemm_precision::bf16 : gemm_precision::fp32;
     const std::string in = o.input.empty() ? default_motion : o.input;
     if (std::filesystem::path(in).extension() == ".npz") {
         s.results = read_results(in);

@@ -22,6 +22,7 @@ struct viewer_options {
     std::string text;             // the prediction's text prompt
     int reps = 10;
     long long seed = 10;
+    bool bf16 = false;            // predictions with bf16 matrix products (faster, opt-in)
     std::string calibration;      // calibrated zones (mdmp eval --calibrate); "": k·σ
 };
 

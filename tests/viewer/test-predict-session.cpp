@@ -2,12 +2,14 @@
 
 #include "engine/core/error.h"
 #include "engine/core/thread-pool.h"
+#include "engine/network/gemm-onednn.h"
 #include "engine/network/model.h"
 #include "engine/prediction/pipeline.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <thread>
 
@@ -140,4 +142,25 @@ TEST(PredictSession, BadModelPathIsAnErrorLine) {
     o = ps.finished();
     ASSERT_TRUE(o);
     EXPECT_NE(o->error.find("nothing to predict from"), std::string::npos) << o->error;
+}
+
+TEST(PredictSession, Bf16ReachesTheEngine) {
+    // The panel's "bf16 (faster)" box: the request carries it, and the futures are the bf16 engine's.
+    if (!std::filesystem::exists(bvh)) GTEST_SKIP() << bvh << " is missing (assimp-testmodels)";
+    if (!onednn_available()) GTEST_SKIP() << "bf16 needs oneDNN in this build";
+    predict_state p = tiny_request();
+    p.precision = gemm_precision::bf16;
+    prepared_prediction pp = prepare_prediction(p, nullptr);
+    EXPECT_EQ(pp.request.gemm.precision, gemm_precision::bf16);
+    thread_pool pool(2);
+    const prediction_results bf16 = run_prediction(*pp.model, pool, pp.request);
+    prepared_prediction pf = prepare_prediction(tiny_request(), nullptr);
+    EXPECT_EQ(pf.request.gemm.precision, gemm_precision::fp32);
+    const prediction_results fp32 = run_prediction(*pf.model, pool, pf.request);
+    ASSERT_EQ(bf16.pred_xyz.size(), fp32.pred_xyz.size());
+    EXPECT_NE(bf16.pred_xyz, fp32.pred_xyz);
+    double mean = 0;
+    for (size_t i = 0; i < fp32.pred_xyz.size(); ++i) mean += std::fabs(double(bf16.pred_xyz[i]) - fp32.pred_xyz[i]);
+    mean /= double(fp32.pred_xyz.size());
+    EXPECT_LT(mean, 0.05); // metres: a rounding of the same prediction, not another one
 }

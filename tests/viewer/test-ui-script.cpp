@@ -65,6 +65,7 @@ TEST(UiScript, ParseErrorsNameTheJsonPointer) {
     EXPECT_EQ(parse_error(R"([{"frame": 3}, "play", {"frame": "x"}])"), "s.json: /2/frame: must be an integer");
     EXPECT_EQ(parse_error(R"(["play", "jump"])"), "s.json: /1: unknown action 'jump'");
     EXPECT_EQ(parse_error(R"([{"toggle": "sky"}])"), "s.json: /0/toggle: must be one of gt, reps, zones, trails, floor, text, ui");
+    EXPECT_EQ(parse_error(R"([{"predict": {"precision": "fp16"}}])"), "s.json: /0/predict/precision: must be one of fp32, bf16");
     EXPECT_EQ(parse_error(R"([{"predict": {"reps": 0}}])"), "s.json: /0/predict/reps: must be an integer >= 1");
     EXPECT_EQ(parse_error(R"([{"speed": 9}])"), "s.json: /0/speed: must be within 0.1..4");
     EXPECT_EQ(parse_error(R"(["frame"])"), "s.json: /0: 'frame' needs a value: {\"frame\": ...}");
@@ -118,7 +119,7 @@ TEST(UiScript, PredictWaitsAndSetsTheRequest) {
     viewer_state s = loaded_state();
     fake_host fh;
     script_host h = fh.host();
-    script_runner r(parse_ui_script_text(R"([{"predict": {"text": "jump", "reps": 3, "seed": 7, "guidance": 1.5}}, "wait_predict",
+    script_runner r(parse_ui_script_text(R"([{"predict": {"text": "jump", "reps": 3, "seed": 7, "guidance": 1.5, "precision": "bf16"}}, "wait_predict",
         {"wait_frames": 3}, "cancel"])", "s.json"));
     const int frames = run_all(r, s, h);
     EXPECT_TRUE(r.done()) << r.error();
@@ -126,6 +127,7 @@ TEST(UiScript, PredictWaitsAndSetsTheRequest) {
     EXPECT_EQ(s.predict.reps, 3);
     EXPECT_EQ(s.predict.seed, 7u);
     EXPECT_FLOAT_EQ(s.predict.guidance, 1.5f);
+    EXPECT_EQ(s.predict.precision, gemm_precision::bf16);
     EXPECT_EQ(frames, 1 + 3 + 4 + 1); // wait_predict held 2 frames; wait_frames 3 held 3
     EXPECT_EQ(fh.calls, (std::vector<std::string>{"predict", "cancel"}));
     // Without a host callback, the action fails with a message instead of crashing.
