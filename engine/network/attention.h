@@ -1,12 +1,12 @@
 // Scaled dot-product attention of one (sample, head): out = softmax(scale · Q·Kᵀ) · V.
 //
-// On AVX-512 the three steps are fused: Kᵀ (and, in bf16, V) is packed once per head, then each block
-// of 6 query rows gets its scores, softmax and V product while the block stays in L1 (the V product
-// divided by the softmax sum as it is stored). The products
-// are register-blocked outer products (6 rows × up to 64 columns); bf16 rounds Q, K, V and the
-// unnormalised probabilities to bfloat16 and accumulates in f32 (vdpbf16ps), as the bf16 GEMM backend rounds its
-// inputs. Elsewhere (no AVX-512, head sizes not a multiple of 16/32) two library GEMMs on the chosen
-// backend and a row softmax.
+// On AVX-512 the three steps are fused. Kᵀ (and, in bf16, V) is packed once per head; then each block
+// of 6 query rows gets its scores, softmax and V product while the block stays in L1, the V product
+// divided by the softmax sum as it is stored. The products are register-blocked outer products
+// (6 rows × up to 64 columns). bf16 rounds Q, K, V and the unnormalised probabilities to bfloat16 and
+// accumulates in f32 (vdpbf16ps), as the bf16 GEMM backend rounds its inputs. Elsewhere (no AVX-512,
+// head sizes not a multiple of 16, or 32 in bf16): two library GEMMs on the chosen backend and a row
+// softmax.
 #pragma once
 #include "engine/network/gemm-backend.h"
 
