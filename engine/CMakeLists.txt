@@ -22,10 +22,10 @@ if(MDMP_HAVE_ONEDNN)
   set_source_files_properties(network/gemm-onednn.cpp PROPERTIES COMPILE_DEFINITIONS MDMP_HAVE_ONEDNN=1)
 endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(network/kernels.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
-  # GCC 12's AVX-512 headers make _mm512_undefined_ps() from a self-initialised variable, which
-  # -Wuninitialized reports under the sanitizers.
-  set_source_files_properties(network/attention.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
+  # Eigen and intrinsics: GCC 12's AVX-512 headers make _mm512_undefined_ps() from a self-initialised
+  # variable, which -W(maybe-)uninitialized reports once inlined (under the sanitizers too).
+  set_source_files_properties(network/kernels.cpp network/attention.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp
+                              body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
 endif()
 
 # Rigged meshes are read with assimp (libassimp-dev) when it is there; without it only the procedural body.
