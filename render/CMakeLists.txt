@@ -36,6 +36,7 @@ add_library(mdmp_render STATIC
   shaders.cpp
   text.cpp
   text-layer.cpp
+  frame-loop.cpp
   frame-writer.cpp
   png-encoder.cpp
   png-reader.cpp

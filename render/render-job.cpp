@@ -6,11 +6,13 @@
 #include "engine/evaluation/calibration.h"
 #include "engine/motion/skeleton.h"
 #include "engine/prediction/results.h"
+#include "render/frame-loop.h"
 #include "render/frame-writer.h"
 #include "render/renderer.h"
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <thread>
@@ -163,30 +165,6 @@ render_job job_from_options(const option_values & v) {
     return j;
 }
 
-void draw_to_writers(renderer & r, const scene & s, std::span<frame_writer * const> writers) {
-    std::vector<uint8_t> rgba = writers.empty() ? std::vector<uint8_t>{} : writers.back()->take_buffer();
-    r.draw(s);
-    r.read_rgba(rgba);
-    for (size_t k = 0; k < writers.size(); ++k) {
-        if (k + 1 == writers.size()) {
-            writers[k]->submit(std::move(rgba));
-            break;
-        }
-        std::vector<uint8_t> copy = writers[k]->take_buffer();
-        copy.assign(rgba.begin(), rgba.end());
-        writers[k]->submit(std::move(copy));
-    }
-}
-
-void render_frames(renderer & r, int frames, const std::function<scene(int)> & scene_at, std::span<frame_writer * const> writers,
-                   const std::function<void(int, int)> & on_frame) {
-    for (int f = 0; f < frames; ++f) {
-        draw_to_writers(r, scene_at(f), writers);
-        if (on_frame) on_frame(f + 1, frames);
-    }
-    for (frame_writer * w : writers) w->finish();
-}
-
 render_summary run_render_job(const render_job & job, const render_callbacks & cb) {
     render_job calibrated;
     const render_job * use = &job;
@@ -196,6 +174,14 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         use = &calibrated;
     }
     const render_job & jb = *use;
+    // Sequences on a software renderer draw with a helper on a second display (render/frame-loop.h). The
+    // renderers then rasterise on their own threads rather than llvmpipe's, which would wait for each other
+    // and for the frame's GL calls: LP_NUM_THREADS, read when a display is made (hardware drivers ignore it;
+    // a value the user set stays), gives each renderer cores / 2 - 1 threads more (0 on 2 cores).
+    const int cores = int(std::thread::hardware_concurrency());
+    const bool sequence = !job.png_dir.empty() || !job.video.empty();
+    const bool helped = sequence && cores >= 2;
+    if (helped) setenv("LP_NUM_THREADS", std::to_string(cores / 2 - 1).c_str(), 0);
     const clip c = prepare_clip(read_results(jb.input), jb.input, jb.scene);
     // The body is read before the GL context exists, so a bad file fails fast.
     std::shared_ptr<const body::body_rig> rig;
@@ -242,6 +228,21 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         setup.msaa_why = cheap ? " (auto: software renderer, many frames; --msaa 4 for smoother edges)" : " (auto)";
     }
     ro.fxaa = job.fxaa < 0 ? cheap : job.fxaa == 1;
+    // The helper makes its display and renderer while this thread makes its own.
+    body_mesh_data body_mesh;
+    if (rig) body_mesh = body_mesh_of(*rig);
+    body_mesh_handle body_handle;
+    frame_helpers helpers;
+    if (helped && ctx.info().software && !helper_platform(ctx.info()).empty()) {
+        egl_options eo = job.egl;
+        eo.platform = helper_platform(ctx.info());
+        eo.device = -1;
+        eo.api = ctx.info().gles ? "gles" : "gl";
+        eo.verbose = false;
+        helpers.start([eo] { return egl_context::create(eo); }, ro, [&](renderer & other) {
+            if (rig && other.upload_body_mesh(body_mesh).id != body_handle.id) fail("render: the helper's body mesh has another handle");
+        });
+    }
     renderer rr(ctx.caps(), egl_context::loader(), ro);
     setup.context = ctx.describe();
     setup.width = job.width;
@@ -253,7 +254,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     if (rig) {
         with_body = jb;
         with_body.scene.body.rig = rig;
-        with_body.scene.body.mesh = rr.upload_body_mesh(body_mesh_of(*rig));
+        with_body.scene.body.mesh = body_handle = rr.upload_body_mesh(body_mesh);
         setup.body = format("%s (%zu vertices), %s", rig->name.c_str(), rig->positions.size(), name_of(jb.scene.body.mode));
         if (!body_note.empty()) setup.body += "; " + body_note;
     }
@@ -272,7 +273,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<frame_writer *> sinks;
     for (auto & w : writers) sinks.push_back(w.get());
-    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jr.scene, f); }, sinks, cb.on_frame);
+    render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jr.scene, f); }, sinks, cb.on_frame, &helpers);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
     if (!job.video.empty()) sum.codec = writers.back()->codec(), sum.video_backend = writers.back()->video_backend();

@@ -76,14 +76,4 @@ struct render_callbacks {
 // Throws mdmp::error naming the file and the field.
 render_summary run_render_job(const render_job & job, const render_callbacks & cb = {});
 
-class renderer;
-class frame_writer;
-
-// The frame loop of every offscreen render (run_render_job, the viewer's headless view and its video
-// export). draw_to_writers draws one scene and hands the pixels to every writer (the last one gets them
-// without a copy); render_frames does that for frames 0..frames-1 of `scene_at`, then finishes the writers.
-void draw_to_writers(renderer & r, const scene & s, std::span<frame_writer * const> writers);
-void render_frames(renderer & r, int frames, const std::function<scene(int frame)> & scene_at, std::span<frame_writer * const> writers,
-                   const std::function<void(int done, int total)> & on_frame = {});
-
 } // namespace mdmp::render

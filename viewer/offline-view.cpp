@@ -2,6 +2,7 @@
 
 #include "engine/body/rig-loader.h"
 #include "engine/core/error.h"
+#include "render/frame-loop.h"
 #include "render/frame-writer.h"
 #include "render/render-job.h"
 #include "render/renderer.h"

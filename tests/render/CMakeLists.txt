@@ -5,6 +5,7 @@ add_executable(mdmp_render_tests
   test-body-scene.cpp
   test-build-scene.cpp
   test-egl-context.cpp
+  test-frame-loop.cpp
   test-frame-writer.cpp
   test-png-encoder.cpp
   test-plot.cpp
