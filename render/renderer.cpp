@@ -297,8 +297,7 @@ void renderer::draw_instances(mesh & m, const std::vector<instance> & inst) {
 // layer back only where the last frame filtered or wrote text; with MSAA, or after the layer changed, the
 // whole composited frame is copied.
 void renderer::apply_fxaa(const pixel_rect & r) {
-    const bool kept = samples_ == 1 && ms_synced_ && post_synced_; // else the whole frame is copied
-    if (kept) {
+    if (samples_ == 1 && ms_synced_ && post_synced_) {
         restore_rects(t_.fbo_post.id(), post_dirty_, GL_COLOR_BUFFER_BIT);
     } else {
         gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, composited_fbo());
@@ -308,18 +307,10 @@ void renderer::apply_fxaa(const pixel_rect & r) {
     }
     post_dirty_.assign(1, r);
     if (r[2] <= 0) return;
-    gl_.Enable(GL_SCISSOR_TEST);
-    gl_.Scissor(r[0], r[1], r[2], r[3]);
-    if (kept) {
-        // The composited pixels first, so the filter can discard the flat ones (most of r): a software
-        // renderer skips the rest of a shader for blocks where every pixel was discarded, but runs both sides
-        // of a branch. Scissored, the blit is drawn, not copied: no wait for the frame's rasterisation.
-        gl_.BindFramebuffer(GL_READ_FRAMEBUFFER, composited_fbo());
-        gl_.BindFramebuffer(GL_DRAW_FRAMEBUFFER, t_.fbo_post.id());
-        gl_.BlitFramebuffer(r[0], r[1], r[0] + r[2], r[1] + r[3], r[0], r[1], r[0] + r[2], r[1] + r[3], GL_COLOR_BUFFER_BIT, GL_NEAREST);
-    }
     gl_.BindFramebuffer(GL_FRAMEBUFFER, t_.fbo_post.id());
     gl_.Viewport(0, 0, t_.width, t_.height);
+    gl_.Enable(GL_SCISSOR_TEST);
+    gl_.Scissor(r[0], r[1], r[2], r[3]);
     gl_.Disable(GL_DEPTH_TEST);
     gl_.Disable(GL_BLEND);
     gl_.UseProgram(fxaa_prog_.id());

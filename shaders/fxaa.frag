@@ -29,7 +29,10 @@ void main() {
     float l_m = luma(m.rgb);
     float l_min = min(l_m, min(min(l_nw, l_ne), min(l_sw, l_se)));
     float l_max = max(l_m, max(max(l_nw, l_ne), max(l_sw, l_se)));
-    if (l_max - l_min < max(edge_threshold_min, l_max * edge_threshold)) discard; // the target holds m already
+    if (l_max - l_min < max(edge_threshold_min, l_max * edge_threshold)) {
+        o_color = m;
+        return;
+    }
     vec2 dir = vec2(-((l_nw + l_ne) - (l_sw + l_se)), (l_nw + l_sw) - (l_ne + l_se));
     float reduce = max((l_nw + l_ne + l_sw + l_se) * 0.25 * reduce_mul, reduce_min);
     float scale = 1.0 / (min(abs(dir.x), abs(dir.y)) + reduce);
