@@ -5,6 +5,7 @@
 #include "tests/render/render-test-util.h"
 
 #include <atomic>
+#include <chrono>
 #include <thread>
 
 using namespace mdmp;
@@ -77,7 +78,19 @@ TEST_F(Render, FrameLoopWithAHelperWritesTheSameFramesInOrder) {
     if (!why.empty()) GTEST_SKIP() << "no display on " << other << ": " << why;
     const std::string alone = out_dir() + "/loop-alone", helped = out_dir() + "/loop-helped";
     const loop_run a = run_loop(ctx_, alone, {});
-    const loop_run b = run_loop(ctx_, helped, [eo] { return egl_context::create(eo); });
+    // Small frames go fast: the caller's renderer waits at the middle frame (at most 10 s) until the helper,
+    // made meanwhile, has taken a frame, so the helper's part does not depend on the machine's load.
+    const scene_options so = small_options();
+    const clip c = prepare_clip(small_results(frames), "demo", so);
+    const std::thread::id caller = std::this_thread::get_id();
+    std::atomic<int> elsewhere{0};
+    auto scene_at = [&](int f) {
+        if (std::this_thread::get_id() != caller) ++elsewhere;
+        for (int i = 0; f == frames / 2 && std::this_thread::get_id() == caller && elsewhere == 0 && i < 10000; ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        return frame_scene(c, so, f);
+    };
+    const loop_run b = run_loop(ctx_, helped, [eo] { return egl_context::create(eo); }, scene_at);
     EXPECT_EQ(a.progress, one_to(frames));
     EXPECT_EQ(b.progress, one_to(frames)) << "the frames reach the writers and on_frame in order";
     EXPECT_EQ(a.helped, 0);
