@@ -5,8 +5,6 @@
 #include "render/png-encoder.h"
 #include "render/video-encoder.h"
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <cerrno>
@@ -21,7 +19,6 @@ namespace fs = std::filesystem;
 
 struct frame_writer::worker_state {
     png_encoder png;
-    cv::Mat bgr;          // reused from frame to frame
     std::string file;     // the encoded PNG
 };
 
@@ -121,9 +118,7 @@ void frame_writer::write(job & j, worker_state & w) {
     if (out_.what == frame_output::kind::video) {
         video_->encode(j.rgba); // RGBA straight to YUV: no BGR step
     } else {
-        const cv::Mat rgba(height_, width_, CV_8UC4, j.rgba.data()); // top row first: no flip
-        cv::cvtColor(rgba, w.bgr, cv::COLOR_RGBA2BGR);
-        w.png.encode(w.bgr, w.file);
+        w.png.encode_rgba(j.rgba, width_, height_, w.file); // top row first: no flip
         std::string path = out_.path;
         if (out_.what == frame_output::kind::png_sequence) {
             char name[256];

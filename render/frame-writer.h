@@ -68,7 +68,7 @@ private:
     frame_output out_;
     int width_, height_;
     std::string tmp_path_, codec_, video_backend_;
-    std::vector<std::unique_ptr<worker_state>> state_; // one per worker: glyph cache, PNG encoder, BGR scratch
+    std::vector<std::unique_ptr<worker_state>> state_; // one per worker: its PNG encoder and file buffer
     std::unique_ptr<video_encoder> video_;
     std::mutex mu_;
     std::condition_variable cv_;

@@ -9,6 +9,7 @@
 #ifdef MDMP_HAVE_LIBDEFLATE
 #include <libdeflate.h>
 #else
+#include <opencv2/imgproc.hpp>
 #include <png.h>
 #endif
 
@@ -16,8 +17,9 @@ namespace mdmp::render {
 
 #ifdef MDMP_HAVE_LIBDEFLATE
 
-// Level 2 of libdeflate: faster than its level 1 on these frames in the micro check, and smaller.
-constexpr int deflate_level = 2;
+// Level 1 on unfiltered rows: on the renderer's frames (flat background, checkered floor) faster than any PNG
+// filter at level 1 or 2 and smaller than them (docs/rendering.md): the rows repeat, and deflate finds that.
+constexpr int deflate_level = 1;
 
 struct png_encoder::compressor {
     libdeflate_compressor * c = libdeflate_alloc_compressor(deflate_level);
@@ -30,7 +32,7 @@ png_encoder::png_encoder() : z_(std::make_unique<compressor>()) {
     if (!z_->c) fail("PNG encoding: libdeflate could not allocate a compressor");
 }
 
-const char * png_encoder::method() { return "libdeflate level 2, SUB filter"; }
+const char * png_encoder::method() { return "libdeflate level 1, unfiltered rows"; }
 
 namespace {
 
@@ -55,19 +57,28 @@ void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
     const size_t row = 1 + 3 * size_t(w);
     scanlines_.resize(row * size_t(h));
     for (int y = 0; y < h; ++y) {
-        // SUB filter: each byte minus the same channel of the pixel to its left, in RGB order.
         const uint8_t * s = bgr.ptr<uint8_t>(y);
         uint8_t * d = &scanlines_[size_t(y) * row];
-        d[0] = 1;
-        d[1] = s[2], d[2] = s[1], d[3] = s[0];
-        for (int x = 1; x < w; ++x) {
-            const uint8_t * p = s + 3 * x;
-            uint8_t * q = d + 1 + 3 * x;
-            q[0] = uint8_t(p[2] - p[-1]);
-            q[1] = uint8_t(p[1] - p[-2]);
-            q[2] = uint8_t(p[0] - p[-3]);
-        }
+        d[0] = 0; // filter: none
+        for (int x = 0; x < w; ++x) d[1 + 3 * x] = s[3 * x + 2], d[2 + 3 * x] = s[3 * x + 1], d[3 + 3 * x] = s[3 * x];
     }
+    compress(w, h, out);
+}
+
+void png_encoder::encode_rgba(std::span<const uint8_t> rgba, int w, int h, std::string & out) {
+    if (w <= 0 || h <= 0 || rgba.size() != size_t(w) * size_t(h) * 4) fail("PNG encoding: %zu bytes for a %dx%d RGBA image", rgba.size(), w, h);
+    const size_t row = 1 + 3 * size_t(w);
+    scanlines_.resize(row * size_t(h));
+    for (int y = 0; y < h; ++y) {
+        const uint8_t * s = rgba.data() + size_t(y) * size_t(w) * 4;
+        uint8_t * d = &scanlines_[size_t(y) * row];
+        d[0] = 0;
+        for (int x = 0; x < w; ++x) d[1 + 3 * x] = s[4 * x], d[2 + 3 * x] = s[4 * x + 1], d[3 + 3 * x] = s[4 * x + 2];
+    }
+    compress(w, h, out);
+}
+
+void png_encoder::compress(int w, int h, std::string & out) {
     const size_t bound = libdeflate_zlib_compress_bound(z_->c, scanlines_.size());
     out.clear();
     out.reserve(8 + 25 + 12 + bound + 12);
@@ -95,6 +106,13 @@ void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
 struct png_encoder::compressor {};
 png_encoder::png_encoder() = default;
 const char * png_encoder::method() { return "libpng (zlib, its default filters)"; }
+
+void png_encoder::encode_rgba(std::span<const uint8_t> rgba, int w, int h, std::string & out) {
+    if (w <= 0 || h <= 0 || rgba.size() != size_t(w) * size_t(h) * 4) fail("PNG encoding: %zu bytes for a %dx%d RGBA image", rgba.size(), w, h);
+    cv::Mat bgr;
+    cv::cvtColor(cv::Mat(h, w, CV_8UC4, const_cast<uint8_t *>(rgba.data())), bgr, cv::COLOR_RGBA2BGR);
+    encode(bgr, out);
+}
 
 void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
     png_image img;
