@@ -155,6 +155,7 @@ int cmd_render(int argc, char ** argv) {
                      s.msaa_why.c_str());
         std::fprintf(stderr, "render: zones: %s\n", s.transparency.c_str());
         if (!s.body.empty()) std::fprintf(stderr, "render: body: %s\n", s.body.c_str());
+        if (!s.helpers.empty()) std::fprintf(stderr, "render: %s\n", s.helpers.c_str());
     };
     cb.on_frame = [&](int done, int total) { bar.show(done, total, format("%d/%d", done, total)); };
     const render_summary r = run_render_job(job, cb);

@@ -239,6 +239,8 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         eo.device = -1;
         eo.api = ctx.info().gles ? "gles" : "gl";
         eo.verbose = false;
+        setup.helpers = format("frames drawn by 2 renderers at once, the second on EGL %s (LP_NUM_THREADS=%s)", eo.platform.c_str(),
+                               std::getenv("LP_NUM_THREADS") ? std::getenv("LP_NUM_THREADS") : "");
         helpers.start([eo] { return egl_context::create(eo); }, ro, [&](renderer & other) {
             if (rig && other.upload_body_mesh(body_mesh).id != body_handle.id) fail("render: the helper's body mesh has another handle");
         });

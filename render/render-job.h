@@ -55,6 +55,7 @@ struct render_setup {             // known once the GL context exists, before th
     std::string msaa_why;         // " (auto)", " (auto: software renderer, ...)" or ""
     std::string transparency;     // renderer::transparency()
     std::string body;             // the body drawn ("": skeletons only), and a note when the default fell back
+    std::string helpers;          // "": one renderer; else who draws the frames besides it (render/frame-loop.h)
 };
 
 struct render_summary {
