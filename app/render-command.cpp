@@ -165,6 +165,7 @@ int cmd_render(int argc, char ** argv) {
     if (!job.png_dir.empty()) std::printf("%s: %d PNG frames\n", job.png_dir.c_str(), r.frames);
     if (!job.video.empty())
         std::printf("%s: %d frames at %g fps (%s, %s)\n", job.video.c_str(), r.frames, double(r.video_fps), r.codec.c_str(), r.video_backend.c_str());
-    std::printf("rendered %d frames in %.2f s (%.1f frames/s)\n", r.frames, r.seconds, r.frames / r.seconds);
+    std::printf("rendered %d frames in %.2f s (%.1f frames/s%s)\n", r.frames, r.seconds, r.frames / r.seconds,
+                r.helper_frames > 0 ? format(", %d by the helper", r.helper_frames).c_str() : "");
     return 0;
 }

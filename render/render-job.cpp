@@ -278,6 +278,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     render_frames(rr, c.frames, [&](int f) { return frame_scene(c, jr.scene, f); }, sinks, cb.on_frame, &helpers);
     sum.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sum.frames = c.frames;
+    sum.helper_frames = helpers.frames_drawn();
     if (!job.video.empty()) sum.codec = writers.back()->codec(), sum.video_backend = writers.back()->video_backend();
     return sum;
 }

@@ -63,6 +63,7 @@ struct render_summary {
     std::string image_what;       // "frame 12" or "8 keyframes"
     int frames = 0;               // frames of the sequence and/or video (0: none rendered)
     double seconds = 0;           // their render time
+    int helper_frames = 0;        // of them, drawn by the helper renderer (render_setup::helpers)
     float video_fps = 0;
     std::string codec;            // the video's ("avc1" or "mp4v")
     std::string video_backend;    // video_encoder::backend()
