@@ -123,10 +123,10 @@ void frame_helpers::start(std::function<egl_context()> make_context, const rende
                 job->fail_with(std::current_exception());
             }
         r.reset(); // its GL objects go while its context is current
-        {
-            std::lock_guard<std::mutex> lk(job->mu);
-            --job->helping;
-        }
+        // Notified under the lock: once helping is 0 the caller may destroy the job, which it cannot before
+        // this thread lets go of the mutex.
+        std::lock_guard<std::mutex> lk(job->mu);
+        --job->helping;
         job->changed.notify_all();
     });
 }

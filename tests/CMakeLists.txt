@@ -154,11 +154,13 @@ set_tests_properties(install_prefix PROPERTIES TIMEOUT 600 ENVIRONMENT "LP_NUM_T
 
 # ThreadSanitizer (-DMDMP_TSAN=ON, build-tsan): the tests of the code that runs threads only, in one
 # executable so the TSan build compiles nothing else: the thread pool, the engine thread, the frame
-# writers' encoding threads, the viewer's prediction session and UI script (scripts/test.sh runs it).
+# writers' encoding threads, the frame loop's helper renderer, the viewer's prediction session and UI script
+# (scripts/test.sh runs it).
 if(MDMP_TSAN AND TARGET mdmp_viewer_core)
   add_executable(mdmp_tsan_tests
     engine/core/test-thread-pool.cpp
     engine/prediction/test-engine-thread.cpp
+    render/test-frame-loop.cpp
     render/test-frame-writer.cpp
     viewer/test-predict-session.cpp
     viewer/test-ui-script.cpp
