@@ -47,15 +47,20 @@ void hand_to_writers(std::vector<uint8_t> && rgba, std::span<frame_writer * cons
     if (!writers.empty()) writers.back()->submit(std::move(rgba));
 }
 
+// Draws a scene and reads it back into a buffer the writers are done with.
+std::vector<uint8_t> draw_and_read(renderer & r, const scene & s, std::span<frame_writer * const> writers) {
+    std::vector<uint8_t> rgba = writers.empty() ? std::vector<uint8_t>{} : writers.back()->take_buffer();
+    r.draw(s);
+    r.read_rgba(rgba);
+    return rgba;
+}
+
 // One renderer's share: takes frames until none are left, hands each over at its turn; counts them in `drawn`.
 void draw_frames(renderer & r, frame_job & job, std::atomic<int> * drawn = nullptr) {
     for (;;) {
         const int f = job.next.fetch_add(1);
         if (f >= job.frames) return;
-        const scene s = (*job.scene_at)(f);
-        std::vector<uint8_t> rgba = job.writers.empty() ? std::vector<uint8_t>{} : job.writers.back()->take_buffer();
-        r.draw(s);
-        r.read_rgba(rgba);
+        std::vector<uint8_t> rgba = draw_and_read(r, (*job.scene_at)(f), job.writers);
         std::unique_lock<std::mutex> lk(job.mu);
         job.changed.wait(lk, [&] { return job.turn == f || job.failed; });
         if (job.failed) return;
@@ -157,10 +162,7 @@ std::string helper_platform(const egl_context_info & main) {
 }
 
 void draw_to_writers(renderer & r, const scene & s, std::span<frame_writer * const> writers) {
-    std::vector<uint8_t> rgba = writers.empty() ? std::vector<uint8_t>{} : writers.back()->take_buffer();
-    r.draw(s);
-    r.read_rgba(rgba);
-    hand_to_writers(std::move(rgba), writers);
+    hand_to_writers(draw_and_read(r, s, writers), writers);
 }
 
 void render_frames(renderer & r, int frames, const std::function<scene(int)> & scene_at, std::span<frame_writer * const> writers,

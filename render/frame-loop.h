@@ -17,11 +17,10 @@
 #include "render/renderer.h"
 
 #include <atomic>
-
 #include <functional>
 #include <memory>
-#include <string>
 #include <span>
+#include <string>
 #include <vector>
 
 namespace mdmp::render {

@@ -51,30 +51,27 @@ void close_chunk(std::string & s, size_t chunk_at) {
 
 } // namespace
 
-void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
-    CV_Assert(bgr.type() == CV_8UC3);
-    const int w = bgr.cols, h = bgr.rows;
+// PNG rows (filter byte 0, then R, G, B) from pixels of `bytes` bytes each, R, G and B at offsets r, g, b.
+void png_encoder::fill_rows(const uint8_t * src, size_t stride, int w, int h, int bytes, int r, int g, int b) {
     const size_t row = 1 + 3 * size_t(w);
     scanlines_.resize(row * size_t(h));
     for (int y = 0; y < h; ++y) {
-        const uint8_t * s = bgr.ptr<uint8_t>(y);
+        const uint8_t * s = src + size_t(y) * stride;
         uint8_t * d = &scanlines_[size_t(y) * row];
         d[0] = 0; // filter: none
-        for (int x = 0; x < w; ++x) d[1 + 3 * x] = s[3 * x + 2], d[2 + 3 * x] = s[3 * x + 1], d[3 + 3 * x] = s[3 * x];
+        for (int x = 0; x < w; ++x, s += bytes) d[1 + 3 * x] = s[r], d[2 + 3 * x] = s[g], d[3 + 3 * x] = s[b];
     }
-    compress(w, h, out);
+}
+
+void png_encoder::encode(const cv::Mat & bgr, std::string & out) {
+    CV_Assert(bgr.type() == CV_8UC3);
+    fill_rows(bgr.data, bgr.step[0], bgr.cols, bgr.rows, 3, 2, 1, 0);
+    compress(bgr.cols, bgr.rows, out);
 }
 
 void png_encoder::encode_rgba(std::span<const uint8_t> rgba, int w, int h, std::string & out) {
     if (w <= 0 || h <= 0 || rgba.size() != size_t(w) * size_t(h) * 4) fail("PNG encoding: %zu bytes for a %dx%d RGBA image", rgba.size(), w, h);
-    const size_t row = 1 + 3 * size_t(w);
-    scanlines_.resize(row * size_t(h));
-    for (int y = 0; y < h; ++y) {
-        const uint8_t * s = rgba.data() + size_t(y) * size_t(w) * 4;
-        uint8_t * d = &scanlines_[size_t(y) * row];
-        d[0] = 0;
-        for (int x = 0; x < w; ++x) d[1 + 3 * x] = s[4 * x], d[2 + 3 * x] = s[4 * x + 1], d[3 + 3 * x] = s[4 * x + 2];
-    }
+    fill_rows(rgba.data(), size_t(w) * 4, w, h, 4, 0, 1, 2);
     compress(w, h, out);
 }
 

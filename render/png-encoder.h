@@ -32,6 +32,7 @@ public:
     static const char * method(); // "libdeflate level 1, unfiltered rows" or "libpng (zlib, ...)"
 
 private:
+    void fill_rows(const uint8_t * src, size_t stride, int w, int h, int bytes, int r, int g, int b); // -> scanlines_
     void compress(int w, int h, std::string & out); // scanlines_ -> out
     struct compressor;
     std::unique_ptr<compressor> z_;

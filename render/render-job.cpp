@@ -205,7 +205,7 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     if (!job.png_dir.empty()) remove_stale_temporaries(job.png_dir);
     if (!job.video.empty()) remove_stale_temporaries(std::filesystem::path(job.video).parent_path().empty() ? "." : std::filesystem::path(job.video).parent_path().string());
     // Two PNG encoders when there are cores for them: zlib is the slowest stage after rendering.
-    const int png_workers = std::thread::hardware_concurrency() >= 2 ? 2 : 1;
+    const int png_workers = cores >= 2 ? 2 : 1;
     if (!job.png_dir.empty())
         writers.push_back(std::make_unique<frame_writer>(frame_output{frame_output::kind::png_sequence, job.png_dir, 0, 0, png_workers}, job.width, job.height));
     if (!job.video.empty())
