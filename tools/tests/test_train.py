@@ -77,6 +77,46 @@ class VelocityLoss(unittest.TestCase):
         self.assertAlmostEqual(float(train.velocity_loss(x0, x0_hat, mask, 3, 4.0)), want, places=5)
 
 
+class PositionLoss(unittest.TestCase):
+    def features(self):
+        import humanml_ref
+        return torch.from_numpy(humanml_ref.features_from_positions(humanml_ref.synthetic_walk(T=40)).astype(np.float32))[None]
+
+    def test_global_joints_match_the_reference_recovery(self):
+        import humanml_ref
+        f = self.features()
+        np.testing.assert_allclose(train.global_joints(f).numpy(), humanml_ref.recover_from_ric_np(f.numpy()), atol=2e-5)
+
+    def test_the_prediction_of_the_prefix_does_not_count(self):
+        f = self.features()
+        mean, std = torch.zeros(263), torch.ones(263)
+        wrong_prefix = f.clone()
+        wrong_prefix[:, :10] += 0.5
+        self.assertEqual(float(train.position_loss(f, wrong_prefix, torch.ones(1, f.shape[1]), 10, mean, std)), 0.0)
+
+    def test_a_turn_after_the_prefix_moves_the_future_in_metres(self):
+        # A yaw velocity of 0.1 rad for one frame after the prefix turns every later frame about the root:
+        # the loss is the mean squared distance over joints and the valid later frames, with the root
+        # integrated across the join.
+        f = self.features()
+        mean, std = torch.zeros(263), torch.ones(263)
+        turned = f.clone()
+        turned[:, 12, 0] += 0.1
+        mask = torch.ones(1, f.shape[1])
+        mask[:, 35:] = 0
+        got = float(train.position_loss(f, turned, mask, 10, mean, std))
+        a = train.global_joints(f)[0, 10:35]
+        b = train.global_joints(turned)[0, 10:35]
+        want = float(((a - b) ** 2).sum(-1).mean())
+        self.assertAlmostEqual(got, want, places=6)
+        self.assertGreater(got, 1e-3)
+        # and it is differentiable with respect to the prediction
+        x = turned.clone().requires_grad_(True)
+        train.position_loss(f, x, mask, 10, mean, std).backward()
+        self.assertGreater(float(x.grad[:, 12, 0].abs()), 0.0)
+        self.assertEqual(float(x.grad[:, :10].abs().sum()), 0.0)
+
+
 class Schedule(unittest.TestCase):
     def test_warmup_then_cosine_to_ten_percent(self):
         a = types.SimpleNamespace(lr=1e-3, warmup=10, max_steps=110)
@@ -143,7 +183,7 @@ class EndToEnd(unittest.TestCase):
             third = os.path.join(d, "c.safetensors")
             with contextlib.redirect_stdout(io.StringIO()):
                 train.main(small + ["--init-model", first, "--lr", "1e-30", "--stop-after", "2", "--ema", "0.99", "--vel-weight", "1",
-                                    "--boundary-weight", "10", "-o", third])
+                                    "--boundary-weight", "10", "--pos-weight", "1", "-o", third])
             mc, _, _ = mdmp_ref.load_model(third)
             for va, vc in zip(ma.state_dict().values(), mc.state_dict().values()):
                 torch.testing.assert_close(va, vc, rtol=0, atol=1e-6)

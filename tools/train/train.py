@@ -29,6 +29,7 @@ ROOT = os.path.join(HERE, "..", "..")
 sys.path[:0] = [os.path.join(HERE, ".."), os.path.join(HERE, "..", "reference"), os.path.join(HERE, "..", "text")]
 import diffusion_ref  # noqa: E402
 import glove_reference  # noqa: E402
+import humanml_ref  # noqa: E402
 import mdmp_ref  # noqa: E402
 
 
@@ -88,8 +89,32 @@ def velocity_loss(x0, x0_hat, mask, prefix, boundary_weight):
     return (d ** 2 * w.unsqueeze(-1)).sum() / (w.sum() * d.shape[-1]).clamp(min=1)
 
 
+def global_joints(feat):
+    """Differentiable recover_from_ric: HumanML3D features [B, T, 263] (not normalised) -> global joint
+    positions [B, T, 22, 3] in metres, the trajectory integrated from frame 0."""
+    r_rot_quat, r_pos = humanml_ref._torch_recover_root_rot_pos(feat)
+    local = feat[..., 4:4 + 21 * 3].reshape(feat.shape[:-1] + (21, 3))
+    inv = humanml_ref._torch_qinv(r_rot_quat[..., None, :]).expand(local.shape[:-1] + (4,))
+    joints = humanml_ref._torch_qrot(inv, local)
+    joints = joints + torch.stack([r_pos[..., 0], torch.zeros_like(r_pos[..., 0]), r_pos[..., 2]], dim=-1).unsqueeze(-2)
+    return torch.cat([r_pos.unsqueeze(-2), joints], dim=-2)
+
+
+def position_loss(x0, x0_hat, mask, prefix, mean, std):
+    """Squared distance in m^2 between the global joints of the future as `mdmp predict` assembles it
+    (the observed prefix, then the predicted frames, the trajectory integrated across both) and the
+    truth's, mean over joints and valid predicted frames. Unlike the feature MSE it sees where the
+    integrated root velocities take the body."""
+    joined = torch.cat([x0[:, :prefix], x0_hat[:, prefix:]], dim=1) * std + mean
+    d = ((global_joints(joined) - global_joints(x0 * std + mean)) ** 2).sum(-1).mean(-1)
+    w = mask.clone()
+    w[:, :prefix] = 0
+    return (d * w).sum() / w.sum().clamp(min=1)
+
+
 def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, root_weight=1.0, vel_weight=0.0, prefix=50,
-           boundary_weight=1.0):
+           boundary_weight=1.0, pos_weight=0.0, norm=None, with_position=False):
+    """(loss, feature MSE, variational term[, position loss in m^2 when with_position])."""
     ab = torch.from_numpy(sched.alphas_cumprod)[t].float().view(-1, 1, 1)
     xt = ab.sqrt() * x0 + (1 - ab).sqrt() * noise
     out = model(xt, t, x0, te, keep)
@@ -105,8 +130,11 @@ def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, 
     fit = (err * w).sum() / (m.sum() * w.sum())
     if vel_weight > 0:
         fit = fit + vel_weight * velocity_loss(x0, x0_hat, mask, prefix, boundary_weight)
+    pos = position_loss(x0, x0_hat, mask, prefix, *norm) if pos_weight > 0 or with_position else None
+    if pos_weight > 0:
+        fit = fit + pos_weight * pos
     if not lv:
-        return fit, mse, torch.zeros(())
+        return (fit, mse, torch.zeros(())) + ((pos,) if with_position else ())
     # Variational term with the mean detached (upstream's hybrid loss), in bits, mean over elements.
     frozen = torch.cat([x0_hat.detach(), out[..., F:]], dim=-1)
     _, logvar_p = diff.variance_from_output(frozen, t, xt.shape)
@@ -118,7 +146,7 @@ def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, 
     # t = 0: Gaussian negative log-likelihood of x0 (upstream used image-style discretised bins here).
     nll = 0.5 * (logvar_p + (x0 - mean_p) ** 2 * torch.exp(-logvar_p) + math.log(2 * math.pi)) / math.log(2.0)
     vb = torch.where((t == 0).view(-1, 1, 1), nll, kl).mean()
-    return fit + vb_weight * vb, mse, vb
+    return (fit + vb_weight * vb, mse, vb) + ((pos,) if with_position else ())
 
 
 def learning_rate(a, step):
@@ -167,6 +195,8 @@ def main(argv=None):
     ap.add_argument("--vel-weight", type=float, default=0.0, help="weight of the velocity loss on the pose channels (0: the paper's plain MSE)")
     ap.add_argument("--boundary-weight", type=float, default=1.0,
                     help="velocity loss: weight of the step from the last observed frame to the first predicted one")
+    ap.add_argument("--pos-weight", type=float, default=0.0,
+                    help="weight of the loss on the future's global joint positions in m^2 (MDM's geometric loss, with the trajectory; 0: off)")
     ap.add_argument("--ema", type=float, default=0.0, help="exponential moving average of the weights with this decay (0: off); "
                     "the average is what is validated and written")
     a = ap.parse_args(argv)
@@ -210,13 +240,14 @@ def main(argv=None):
             p.requires_grad_(False)
     diff = diffusion_ref.Diffusion(config)
     sched = diff.schedule
+    norm = tuple(torch.from_numpy(np.asarray(v, np.float32)).to(device) for v in (data["mean"], data["std"]))
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.0)
     n_params = sum(p.numel() for p in model.parameters())
     print("training %s: %d parameters, %d train / %d val clips, device %s" % (a.name, n_params, len(train.clips), len(val.clips), device), flush=True)
     log_file = open(a.log, "a" if a.resume else "w", newline="", buffering=1) if a.log else None
     log = csv.writer(log_file) if log_file else None
     if log and not a.resume:
-        log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse"])
+        log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse", "val_position_m2"])
     vx, vm, vt = val.batch(64)
     vnoise = torch.randn(vx.shape, generator=torch.Generator().manual_seed(a.seed))
     vts = torch.from_numpy(np.random.default_rng(a.seed).integers(0, 50, 64)).long()
@@ -255,7 +286,7 @@ def main(argv=None):
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
         noise = torch.randn(x0.shape, device=device)
         loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight, a.vel_weight, a.prefix,
-                               a.boundary_weight)
+                               a.boundary_weight, a.pos_weight, norm)
         for g in opt.param_groups:
             g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
@@ -274,14 +305,16 @@ def main(argv=None):
         if step % a.val_every == 0 or step == 1:
             model.eval()
             with torch.no_grad():
-                _, vmse, _ = losses(ema if ema is not None else model, diff, sched, vx.to(device), vm.to(device), vt.to(device), torch.ones(64, device=device), vts.to(device),
-                                    vnoise.to(device), a.lv)
+                _, vmse, _, vpos = losses(ema if ema is not None else model, diff, sched, vx.to(device), vm.to(device), vt.to(device), torch.ones(64, device=device),
+                                          vts.to(device), vnoise.to(device), a.lv, prefix=a.prefix, norm=norm, with_position=True)
             model.train()
-            val_mse = "%.5f" % float(vmse)
-            print("step %6d  %6.0f s  loss %.4f  mse %.4f  vb %.4f  val mse %s" % (step, time.time() - t0, float(loss), float(mse), float(vb), val_mse),
-                  flush=True)
+            val_mse, val_pos = "%.5f" % float(vmse), "%.5f" % float(vpos)
+            print("step %6d  %6.0f s  loss %.4f  mse %.4f  vb %.4f  val mse %s  val position %s m^2" % (
+                step, time.time() - t0, float(loss), float(mse), float(vb), val_mse, val_pos), flush=True)
+        else:
+            val_pos = ""
         if log:
-            log.writerow([step, "%.1f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse])
+            log.writerow([step, "%.1f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse, val_pos])
         if step % a.checkpoint_every == 0:
             save_checkpoint()
     save_checkpoint()
