@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Plots a training log (train.py --log) as a PNG: training MSE and variational term (moving average
-over 50 steps) and the validation MSE. A resumed run appends to the log; the last row of a step wins.
+over 50 steps) and the validation MSE; where the log has it (train.py since --pos-weight), the
+validation error of the future's global joint positions on a second axis. A resumed run appends to the log; the last row of a step wins.
 Several logs are stages of one model (a run, then fine-tuning with --init): they are drawn one after
 the other, steps and time counted on, with a line where each new stage starts.
 
@@ -22,8 +23,8 @@ def read_log(path):
         for r in csv.DictReader(f):
             rows[int(r["step"])] = r
     steps = sorted(rows)
-    col = lambda k: np.array([float(rows[s][k]) if rows[s][k] else np.nan for s in steps])  # noqa: E731
-    return np.array(steps), col("seconds"), col("mse"), col("vb"), col("val_mse")
+    col = lambda k: np.array([float(rows[s][k]) if rows[s].get(k) else np.nan for s in steps])  # noqa: E731
+    return np.array(steps), col("seconds"), col("mse"), col("vb"), col("val_mse"), col("val_position_m2")
 
 
 def smooth(x, n=50):
@@ -38,11 +39,11 @@ def main(argv=None):
     a = ap.parse_args(argv)
     parts, starts, s0, t0 = [], [], 0, 0.0
     for path in a.log:
-        st, se, ms, v, vl = read_log(path)
-        parts.append((st + s0, se + t0, ms, v, vl))
+        st, se, ms, v, vl, vp = read_log(path)
+        parts.append((st + s0, se + t0, ms, v, vl, vp))
         starts.append(s0)
         s0, t0 = s0 + st[-1], t0 + se[-1]
-    step, sec, mse, vb, val = (np.concatenate(c) for c in zip(*parts))
+    step, sec, mse, vb, val, vpos = (np.concatenate(c) for c in zip(*parts))
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
     for i, s in enumerate(starts[1:]):
         ax.axvline(s, color="#888888", lw=0.8, ls="--", label="fine-tuning starts" if i == 0 else None)
@@ -54,7 +55,16 @@ def main(argv=None):
     ax.set_xlabel("step (batch 32)")
     ax.set_title("mdmp-cmu22-small: %d steps, %.0f min on 2 CPU cores" % (step[-1], sec[-1] / 60), fontsize=10)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    handles, labels = ax.get_legend_handles_labels()
+    okp = ~np.isnan(vpos)
+    if okp.any():
+        ax2 = ax.twinx()
+        ax2.plot(step[okp], vpos[okp], "s-", label="validation position error (m², right)", color="#2ca02c", ms=3)
+        ax2.set_ylabel("future's global joints, m²", fontsize=8)
+        ax2.set_ylim(bottom=0)
+        h2, l2 = ax2.get_legend_handles_labels()
+        handles, labels = handles + h2, labels + l2
+    ax.legend(handles, labels, fontsize=8)
     fig.tight_layout()
     fig.savefig(a.out)
     print("wrote %s: %d steps, final validation MSE %.4f" % (a.out, step[-1], val[ok][-1]))
