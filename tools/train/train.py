@@ -91,8 +91,14 @@ def velocity_loss(x0, x0_hat, mask, prefix, boundary_weight):
 
 def global_joints(feat):
     """Differentiable recover_from_ric: HumanML3D features [B, T, 263] (not normalised) -> global joint
-    positions [B, T, 22, 3] in metres, the trajectory integrated from frame 0."""
-    r_rot_quat, r_pos = humanml_ref._torch_recover_root_rot_pos(feat)
+    positions [B, T, 22, 3] in metres, the trajectory integrated from frame 0. On the features' device."""
+    # The root's yaw and position: frame i turns and moves by the velocities of frame i - 1.
+    ang = torch.cumsum(torch.nn.functional.pad(feat[..., :-1, 0], (1, 0)), dim=-1)
+    zero = torch.zeros_like(ang)
+    r_rot_quat = torch.stack([torch.cos(ang), zero, torch.sin(ang), zero], dim=-1)
+    step = torch.nn.functional.pad(torch.stack([feat[..., :-1, 1], zero[..., 1:], feat[..., :-1, 2]], dim=-1), (0, 0, 1, 0))
+    r_pos = torch.cumsum(humanml_ref._torch_qrot(humanml_ref._torch_qinv(r_rot_quat), step), dim=-2)
+    r_pos = torch.stack([r_pos[..., 0], feat[..., 3], r_pos[..., 2]], dim=-1)
     local = feat[..., 4:4 + 21 * 3].reshape(feat.shape[:-1] + (21, 3))
     inv = humanml_ref._torch_qinv(r_rot_quat[..., None, :]).expand(local.shape[:-1] + (4,))
     joints = humanml_ref._torch_qrot(inv, local)
