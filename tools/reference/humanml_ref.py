@@ -234,15 +234,28 @@ def _torch_recover_root_rot_pos(data):
     r_rot_ang = torch.zeros_like(rot_vel)
     r_rot_ang[..., 1:] = rot_vel[..., :-1]
     r_rot_ang = torch.cumsum(r_rot_ang, dim=-1)
-    r_rot_quat = torch.zeros(data.shape[:-1] + (4,), dtype=data.dtype)
+    r_rot_quat = torch.zeros(data.shape[:-1] + (4,), dtype=data.dtype, device=data.device)
     r_rot_quat[..., 0] = torch.cos(r_rot_ang)
     r_rot_quat[..., 2] = torch.sin(r_rot_ang)
-    r_pos = torch.zeros(data.shape[:-1] + (3,), dtype=data.dtype)
+    r_pos = torch.zeros(data.shape[:-1] + (3,), dtype=data.dtype, device=data.device)
     r_pos[..., 1:, [0, 2]] = data[..., :-1, 1:3]
     r_pos = _torch_qrot(_torch_qinv(r_rot_quat), r_pos)
     r_pos = torch.cumsum(r_pos, dim=-2)
     r_pos[..., 1] = data[..., 3]
     return r_rot_quat, r_pos
+
+
+def recover_from_ric_torch(data, joints_num=N_JOINTS):
+    """recover_from_ric on a torch tensor [..., T, 263] -> [..., T, 22, 3], on its device and
+    differentiable (the trainer's position loss uses it)."""
+    import torch
+    r_rot_quat, r_pos = _torch_recover_root_rot_pos(data)
+    positions = data[..., 4:(joints_num - 1) * 3 + 4]
+    positions = positions.reshape(positions.shape[:-1] + (-1, 3))
+    positions = _torch_qrot(_torch_qinv(r_rot_quat[..., None, :]).expand(positions.shape[:-1] + (4,)), positions)
+    positions[..., 0] += r_pos[..., 0:1]
+    positions[..., 2] += r_pos[..., 2:3]
+    return torch.cat([r_pos.unsqueeze(-2), positions], dim=-2)
 
 
 def recover_from_ric(features, joints_num=N_JOINTS):
@@ -254,13 +267,7 @@ def recover_from_ric(features, joints_num=N_JOINTS):
     if data.dim() < 2:
         raise ValueError("recover_from_ric: features must be [..., T, F]")
     with torch.no_grad():
-        r_rot_quat, r_pos = _torch_recover_root_rot_pos(data)
-        positions = data[..., 4:(joints_num - 1) * 3 + 4]
-        positions = positions.reshape(positions.shape[:-1] + (-1, 3))
-        positions = _torch_qrot(_torch_qinv(r_rot_quat[..., None, :]).expand(positions.shape[:-1] + (4,)), positions)
-        positions[..., 0] += r_pos[..., 0:1]
-        positions[..., 2] += r_pos[..., 2:3]
-        positions = torch.cat([r_pos.unsqueeze(-2), positions], dim=-2)
+        positions = recover_from_ric_torch(data, joints_num)
     return positions.numpy().copy()
 
 

@@ -17,6 +17,7 @@ import _common
 sys.path.insert(0, os.path.join(_common.TOOLS, "train"))
 sys.path.insert(0, os.path.join(_common.TOOLS, "text"))
 import diffusion_ref  # noqa: E402
+import humanml_ref  # noqa: E402
 import mdmp_ref  # noqa: E402
 import train  # noqa: E402
 
@@ -82,10 +83,10 @@ class PositionLoss(unittest.TestCase):
         import humanml_ref
         return torch.from_numpy(humanml_ref.features_from_positions(humanml_ref.synthetic_walk(T=40)).astype(np.float32))[None]
 
-    def test_global_joints_match_the_reference_recovery(self):
+    def test_the_differentiable_recovery_matches_the_float64_one(self):
         import humanml_ref
         f = self.features()
-        np.testing.assert_allclose(train.global_joints(f).numpy(), humanml_ref.recover_from_ric_np(f.numpy()), atol=2e-5)
+        np.testing.assert_allclose(humanml_ref.recover_from_ric_torch(f).numpy(), humanml_ref.recover_from_ric_np(f.numpy()), atol=2e-5)
 
     def test_the_prediction_of_the_prefix_does_not_count(self):
         f = self.features()
@@ -105,8 +106,8 @@ class PositionLoss(unittest.TestCase):
         mask = torch.ones(1, f.shape[1])
         mask[:, 35:] = 0
         got = float(train.position_loss(f, turned, mask, 10, mean, std))
-        a = train.global_joints(f)[0, 10:35]
-        b = train.global_joints(turned)[0, 10:35]
+        a = humanml_ref.recover_from_ric_torch(f)[0, 10:35]
+        b = humanml_ref.recover_from_ric_torch(turned)[0, 10:35]
         want = float(((a - b) ** 2).sum(-1).mean())
         self.assertAlmostEqual(got, want, places=6)
         self.assertGreater(got, 1e-3)

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Plots a training log (train.py --log) as a PNG: training MSE and variational term (moving average
 over 50 steps) and the validation MSE; where the log has it (train.py since --pos-weight), the
-validation error of the future's global joint positions on a second axis. A resumed run appends to the log; the last row of a step wins.
+validation error of the future's global joint positions on a second axis. A resumed run appends to
+the log; the last row of a step wins.
 Several logs are stages of one model (a run, then fine-tuning with --init): they are drawn one after
 the other, steps and time counted on, with a line where each new stage starts.
 

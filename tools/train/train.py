@@ -89,30 +89,14 @@ def velocity_loss(x0, x0_hat, mask, prefix, boundary_weight):
     return (d ** 2 * w.unsqueeze(-1)).sum() / (w.sum() * d.shape[-1]).clamp(min=1)
 
 
-def global_joints(feat):
-    """Differentiable recover_from_ric: HumanML3D features [B, T, 263] (not normalised) -> global joint
-    positions [B, T, 22, 3] in metres, the trajectory integrated from frame 0. On the features' device."""
-    # The root's yaw and position: frame i turns and moves by the velocities of frame i - 1.
-    ang = torch.cumsum(torch.nn.functional.pad(feat[..., :-1, 0], (1, 0)), dim=-1)
-    zero = torch.zeros_like(ang)
-    r_rot_quat = torch.stack([torch.cos(ang), zero, torch.sin(ang), zero], dim=-1)
-    step = torch.nn.functional.pad(torch.stack([feat[..., :-1, 1], zero[..., 1:], feat[..., :-1, 2]], dim=-1), (0, 0, 1, 0))
-    r_pos = torch.cumsum(humanml_ref._torch_qrot(humanml_ref._torch_qinv(r_rot_quat), step), dim=-2)
-    r_pos = torch.stack([r_pos[..., 0], feat[..., 3], r_pos[..., 2]], dim=-1)
-    local = feat[..., 4:4 + 21 * 3].reshape(feat.shape[:-1] + (21, 3))
-    inv = humanml_ref._torch_qinv(r_rot_quat[..., None, :]).expand(local.shape[:-1] + (4,))
-    joints = humanml_ref._torch_qrot(inv, local)
-    joints = joints + torch.stack([r_pos[..., 0], torch.zeros_like(r_pos[..., 0]), r_pos[..., 2]], dim=-1).unsqueeze(-2)
-    return torch.cat([r_pos.unsqueeze(-2), joints], dim=-2)
-
-
 def position_loss(x0, x0_hat, mask, prefix, mean, std):
     """Squared distance in m^2 between the global joints of the future as `mdmp predict` assembles it
     (the observed prefix, then the predicted frames, the trajectory integrated across both) and the
     truth's, mean over joints and valid predicted frames. Unlike the feature MSE it sees where the
     integrated root velocities take the body."""
     joined = torch.cat([x0[:, :prefix], x0_hat[:, prefix:]], dim=1) * std + mean
-    d = ((global_joints(joined) - global_joints(x0 * std + mean)) ** 2).sum(-1).mean(-1)
+    truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
+    d = ((humanml_ref.recover_from_ric_torch(joined) - truth) ** 2).sum(-1).mean(-1)
     w = mask.clone()
     w[:, :prefix] = 0
     return (d * w).sum() / w.sum().clamp(min=1)
