@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <fstream>
@@ -151,7 +152,8 @@ void safetensors_file::parse(const uint8_t * bytes) {
         t.data = bytes + data_begin + b;
         if (reinterpret_cast<uintptr_t>(t.data) % dtype_size(t.type) != 0) {
             // The format does not promise alignment: keep an aligned copy of such tensors.
-            auto & copy = aligned_copies_.emplace_back((t.nbytes + 7) / 8);
+            // At least one word, so an empty tensor's pointer is not null either.
+            auto & copy = aligned_copies_.emplace_back(std::max<size_t>(1, (t.nbytes + 7) / 8));
             std::memcpy(copy.data(), t.data, t.nbytes);
             t.data = copy.data();
         }

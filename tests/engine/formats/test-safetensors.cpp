@@ -72,7 +72,8 @@ TEST(Safetensors, OverflowingShapesAreRefused) {
 }
 
 // Inputs fuzz_safetensors found crashing (tests/fuzz/regressions/safetensors/): an empty I64 tensor read
-// with memcpy from a null pointer (UBSan).
+// with memcpy from a null pointer, and an empty F32 tensor at an unaligned offset whose aligned copy was
+// null (UBSan).
 TEST(Safetensors, FuzzRegressions) {
     replay_fuzz_regressions("safetensors", [](const std::string & bytes, const std::string & name) {
         const safetensors_file f(std::span<const uint8_t>(reinterpret_cast<const uint8_t *>(bytes.data()), bytes.size()), name);
