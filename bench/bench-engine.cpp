@@ -254,9 +254,9 @@ void BM_gemm_ceiling(benchmark::State & state) {
     to_bf16(B.data(), Bh.data(), B.size());
     const bf16_t * bh = o.precision == gemm_precision::bf16 ? Bh.data() : nullptr;
     blas_use_caller_threads();
-    gemm_run(o, pool(), true, n, n, n, A.data(), n, B.data(), bh, n, C.data(), n);
+    gemm_run(o, pool(), true, n, n, n, A.data(), nullptr, n, B.data(), bh, n, C.data(), n);
     for (auto _ : state) {
-        gemm_run(o, pool(), true, n, n, n, A.data(), n, B.data(), bh, n, C.data(), n);
+        gemm_run(o, pool(), true, n, n, n, A.data(), nullptr, n, B.data(), bh, n, C.data(), n);
         benchmark::DoNotOptimize(C.data());
     }
     state.counters["GFLOP/s"] = benchmark::Counter(2.0 * n * n * n, benchmark::Counter::kIsIterationInvariantRate, benchmark::Counter::kIs1000);

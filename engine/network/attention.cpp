@@ -1,5 +1,6 @@
 #include "engine/network/attention.h"
 
+#include "engine/core/error.h"
 #include "engine/network/kernels.h"
 
 #include <algorithm>
@@ -34,10 +35,10 @@ size_t attention_scratch_floats(int S, int hd) {
 
 void attention_head_unfused(const gemm_options & o, int S, int hd, const float * q, const float * k, const float * v, int ld, float scale,
                             float * out, int ldo, float * scratch) {
-    gemm_run(o, true, S, S, hd, q, ld, k, nullptr, ld, scratch, S);
+    gemm_run(o, true, S, S, hd, q, nullptr, ld, k, nullptr, ld, scratch, S);
     for (size_t i = 0; i < size_t(S) * S; ++i) scratch[i] *= scale;
     softmax_rows(scratch, S, S, S);
-    gemm_run(o, false, S, hd, S, scratch, S, v, nullptr, ld, out, ldo);
+    gemm_run(o, false, S, hd, S, scratch, nullptr, S, v, nullptr, ld, out, ldo);
 }
 
 #if defined(MDMP_ATTN_F32)
@@ -214,7 +215,24 @@ float softmax_row_bf16(const float * x, int S, int Sp, float scale, u32 * p) {
     return 1.0f / _mm512_reduce_add_ps(sum);
 }
 
-void fused_bf16(int S, int hd, const float * q, const float * k, const float * v, int ld, float scale, float * out, int ldo, float * scratch) {
+// Where a head's inputs come from: f32 rows rounded here, or rows already in bf16 (read as they are).
+struct f32_rows {
+    const float * q, * k, * v;
+    int ld;
+    __m512i q32(int i, int d) const { return bf16x32(q + int64_t(i) * ld + d); }             // 32 values of Q row i from d
+    __m512i k32(int j, int d) const { return bf16x32(k + int64_t(j) * ld + d); }
+    __m256i v16(int j, int d) const { return __m256i(_mm512_cvtneps_pbh(_mm512_loadu_ps(v + int64_t(j) * ld + d))); } // 16 values
+};
+struct bf16_rows {
+    const bf16_t * q, * k, * v;
+    int ld;
+    __m512i q32(int i, int d) const { return _mm512_loadu_si512(q + int64_t(i) * ld + d); }
+    __m512i k32(int j, int d) const { return _mm512_loadu_si512(k + int64_t(j) * ld + d); }
+    __m256i v16(int j, int d) const { return _mm256_loadu_si256(reinterpret_cast<const __m256i *>(v + int64_t(j) * ld + d)); }
+};
+
+template <typename Rows>
+void fused_bf16(int S, int hd, const Rows & in, float scale, float * out, int ldo, float * scratch) {
     const int Sp = int(round_up(size_t(S), 32)), hp = hd / 2, Kp = (S + 1) / 2;
     u32 * q16 = reinterpret_cast<u32 *>(scratch);          // Q [S, hd/2 pairs]
     u32 * kt16 = q16 + round_up(size_t(S) * hp, 16);       // Kᵀ [hd/2 pairs, Sp]; columns S.. masked
@@ -223,10 +241,9 @@ void fused_bf16(int S, int hd, const float * q, const float * k, const float * v
     float * sc = reinterpret_cast<float *>(p16 + size_t(MR) * (Sp / 2)); // scores [MR, Sp]
 
     for (int i = 0; i < S; ++i)
-        for (int d = 0; d < hd; d += 32) _mm512_storeu_si512(q16 + int64_t(i) * hp + d / 2, bf16x32(q + int64_t(i) * ld + d));
+        for (int d = 0; d < hd; d += 32) _mm512_storeu_si512(q16 + int64_t(i) * hp + d / 2, in.q32(i, d));
     // Pairs of bf16 as 32-bit values: pair p of K row j goes to Kᵀ[p, j].
-    transpose_rows(S, hp / 16, [&](int j, int p) { return _mm512_castsi512_ps(bf16x32(k + int64_t(j) * ld + 2 * p)); },
-                   reinterpret_cast<float *>(kt16), Sp);
+    transpose_rows(S, hp / 16, [&](int j, int p) { return _mm512_castsi512_ps(in.k32(j, 2 * p)); }, reinterpret_cast<float *>(kt16), Sp);
     // Interleave the bf16 values of two V rows: element 2c from the first, 2c + 1 from the second.
     alignas(64) short idx_s[32];
     for (int c = 0; c < 16; ++c) idx_s[2 * c] = short(c), idx_s[2 * c + 1] = short(32 + c);
@@ -234,8 +251,8 @@ void fused_bf16(int S, int hd, const float * q, const float * k, const float * v
     for (int jp = 0; jp < Kp; ++jp) {
         const int r0 = 2 * jp, r1 = 2 * jp + 1;
         for (int d = 0; d < hd; d += 16) {
-            const __m256i a0 = __m256i(_mm512_cvtneps_pbh(_mm512_loadu_ps(v + int64_t(r0) * ld + d)));
-            const __m256i a1 = r1 < S ? __m256i(_mm512_cvtneps_pbh(_mm512_loadu_ps(v + int64_t(r1) * ld + d))) : _mm256_setzero_si256();
+            const __m256i a0 = in.v16(r0, d);
+            const __m256i a1 = r1 < S ? in.v16(r1, d) : _mm256_setzero_si256();
             _mm512_storeu_si512(v2 + int64_t(jp) * hd + d, _mm512_permutex2var_epi16(_mm512_castsi256_si512(a0), idx, _mm512_castsi256_si512(a1)));
         }
     }
@@ -270,11 +287,20 @@ void attention_head(const gemm_options & o, int S, int hd, const float * q, cons
                     int ldo, float * scratch) {
     if (!attention_fused(o.precision, hd)) return attention_head_unfused(o, S, hd, q, k, v, ld, scale, out, ldo, scratch);
 #if defined(MDMP_ATTN_BF16)
-    if (o.precision == gemm_precision::bf16) return fused_bf16(S, hd, q, k, v, ld, scale, out, ldo, scratch);
+    if (o.precision == gemm_precision::bf16) return fused_bf16(S, hd, f32_rows{q, k, v, ld}, scale, out, ldo, scratch);
 #endif
 #if defined(MDMP_ATTN_F32)
     fused_f32(S, hd, q, k, v, ld, scale, out, ldo, scratch);
 #endif
+}
+
+void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, float * out, int ldo,
+                         float * scratch) {
+#if defined(MDMP_ATTN_BF16)
+    if (attention_fused(gemm_precision::bf16, hd)) return fused_bf16(S, hd, bf16_rows{q, k, v, ld}, scale, out, ldo, scratch);
+#endif
+    (void) S, (void) q, (void) k, (void) v, (void) ld, (void) scale, (void) out, (void) ldo, (void) scratch;
+    fail("attention: no fused bf16 kernel for head size %d in this build", hd);
 }
 
 } // namespace mdmp

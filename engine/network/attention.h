@@ -25,6 +25,12 @@ bool attention_fused(gemm_precision p, int hd);
 void attention_head(const gemm_options & o, int S, int hd, const float * q, const float * k, const float * v, int ld, float scale, float * out,
                     int ldo, float * scratch);
 
+// The same with q, k, v already rounded to bfloat16 (as to_bf16 rounds; row stride ld), where the qkv
+// product's epilogue wrote them so: the same result as attention_head in bf16 on the f32 rows. Only where
+// attention_fused(bf16, hd) holds; elsewhere it throws.
+void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, float * out, int ldo,
+                         float * scratch);
+
 // The unfused path (two GEMMs on `o`'s backend and a row softmax), for tests and benchmarks.
 void attention_head_unfused(const gemm_options & o, int S, int hd, const float * q, const float * k, const float * v, int ld, float scale,
                             float * out, int ldo, float * scratch);

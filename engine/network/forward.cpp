@@ -49,11 +49,14 @@ forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, g
     support.resize(B * S * std::max<size_t>(D, size_t(c.out_feats())));
     tok.resize(B * D);
     tok2.resize(B * D);
+    if (gemm.precision == gemm_precision::bf16) {
+        h16.resize(B * S * D);
+        if (attention_fused(gemm_precision::bf16, c.head_dim())) qkv16.resize(B * S * 3 * D);
+        ff16.resize(B * S * size_t(c.ff_size));
+    }
 }
 
 namespace {
-
-enum class epilogue { none, gelu, relu };
 
 // Stage timer: adds the time since the last mark to the current stage when profiling.
 struct stage_clock {
@@ -67,16 +70,18 @@ struct stage_clock {
     }
 };
 
-// C[M, N] = A[M, K] · W[N, K]ᵀ + bias, then the activation, split by rows over the pool.
-void linear(const gemm_options & o, thread_pool & pool, const float * A, int M, int K, const float * W, const bf16_t * W16, int N, const float * bias,
-            float * C, epilogue ep = epilogue::none) {
+// C[M, N] = A[M, K] · W[N, K]ᵀ + bias, then the activation, split by rows over the pool. A16: A already
+// rounded to bf16 (bf16 precision), or nullptr; C16: C is also wanted rounded to bf16 (bf16 precision).
+void linear(const gemm_options & o, thread_pool & pool, const float * A, const bf16_t * A16, int M, int K, const float * W, const bf16_t * W16, int N,
+            const float * bias, float * C, epilogue ep = epilogue::none, bf16_t * C16 = nullptr) {
     const int T = (pool.size() > 1 && M >= 64) ? pool.size() : 1;
     pool.run(T, [&](int task, int) {
         const int b = int((int64_t(M) * task / T) & ~15LL);
         const int e = task + 1 == T ? M : int((int64_t(M) * (task + 1) / T) & ~15LL);
         if (e <= b) return;
         float * c = C + int64_t(b) * N;
-        gemm_run(o, true, e - b, N, K, A + int64_t(b) * K, K, W, W16, K, c, N);
+        gemm_run(o, true, e - b, N, K, A + int64_t(b) * K, A16 ? A16 + int64_t(b) * K : nullptr, K, W, W16, K, c, N);
+        if (C16) return bias_act_to_bf16(c, e - b, N, N, bias, ep, C16 + int64_t(b) * N);
         add_bias(c, e - b, N, N, bias);
         if (ep == epilogue::gelu) gelu(c, size_t(e - b) * N);
         else if (ep == epilogue::relu) relu(c, size_t(e - b) * N);
@@ -94,7 +99,7 @@ void mix_frames(const gemm_options & o, thread_pool & pool, int B, int rows, int
         const int r0 = rows * k / blocks, r1 = rows * (k + 1) / blocks;
         if (r1 <= r0) return;
         float * c = C + b * c_stride + int64_t(r0) * ldc;
-        gemm_run(o, false, r1 - r0, N, rows, att + int64_t(r0) * rows, rows, S + b * s_stride, nullptr, lds, c, ldc);
+        gemm_run(o, false, r1 - r0, N, rows, att + int64_t(r0) * rows, nullptr, rows, S + b * s_stride, nullptr, lds, c, ldc);
         add_bias(c, r1 - r0, N, ldc, bias);
     });
 }
@@ -129,10 +134,10 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
         if (t < 0 || t >= m.pe_rows) fail("forward: timestep %lld outside the positional table", (long long) t);
         std::memcpy(st.tok2.data() + size_t(b) * D, pe + t * D, size_t(D) * sizeof(float));
     }
-    gemm_run(g32, true, B, D, D, st.tok2.data(), D, m.time_w0.data(), nullptr, D, st.tok.data(), D);
+    gemm_run(g32, true, B, D, D, st.tok2.data(), nullptr, D, m.time_w0.data(), nullptr, D, st.tok.data(), D);
     add_bias(st.tok.data(), B, D, D, m.time_b0.data());
     silu(st.tok.data(), size_t(B) * D);
-    gemm_run(g32, true, B, D, D, st.tok.data(), D, m.time_w2.data(), nullptr, D, st.tok2.data(), D);
+    gemm_run(g32, true, B, D, D, st.tok.data(), nullptr, D, m.time_w2.data(), nullptr, D, st.tok2.data(), D);
     add_bias(st.tok2.data(), B, D, D, m.time_b2.data());
     if (c.text_cond) {
         add_bias(st.tok2.data(), B, D, D, m.text_b.data());
@@ -140,7 +145,7 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
             const int E = c.text_embed_dim;
             for (int b = 0; b < B; ++b) {
                 if (in.text_keep && in.text_keep[b] == 0.0f) continue; // masked: embed_text(0) = bias
-                gemm_run(g32, true, 1, D, E, in.text_embed + size_t(b) * E, E, m.text_w.data(), nullptr, E, st.tok2.data() + size_t(b) * D, D, 1.0f);
+                gemm_run(g32, true, 1, D, E, in.text_embed + size_t(b) * E, nullptr, E, m.text_w.data(), nullptr, E, st.tok2.data() + size_t(b) * D, D, 1.0f);
             }
         }
     }
@@ -153,11 +158,11 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
 
     // 3. Input process into rows 1..N of each sample, then + pe[1..N].
     if (c.use_gcn) {
-        gemm_run(g, pool, false, B * N, D, F, st.x_in.data(), F, m.input_w.data(), st.input_w16, D, st.support.data(), D);
+        gemm_run(g, pool, false, B * N, D, F, st.x_in.data(), nullptr, F, m.input_w.data(), st.input_w16, D, st.support.data(), D);
         mix_frames(g, pool, B, N, D, m.input_att.data(), st.support.data(), int64_t(N) * D, D, st.h.data() + D, int64_t(S) * D, D, m.input_b.data());
     } else {
         for (int b = 0; b < B; ++b)
-            linear(g, pool, st.x_in.data() + size_t(b) * motion_len, N, F, m.input_w.data(), st.input_w16, D, m.input_b.data(),
+            linear(g, pool, st.x_in.data() + size_t(b) * motion_len, nullptr, N, F, m.input_w.data(), st.input_w16, D, m.input_b.data(),
                    st.h.data() + (size_t(b) * S + 1) * D);
     }
     if (trace) {
@@ -174,38 +179,46 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
             for (int j = 0; j < D; ++j) row[j] += p[j];
         }
     });
+    const int M = B * S;
+    bf16_t * h16 = bf16 && st.round_where_made ? st.h16.data() : nullptr;
+    bf16_t * ff16 = bf16 && st.round_where_made ? st.ff16.data() : nullptr;
+    bf16_t * qkv16 = h16 && !st.qkv16.empty() ? st.qkv16.data() : nullptr;
+    if (h16) // the first qkv product's input; the layer norms write the later ones
+        pool.parallel_for(M, 64, [&](int64_t r0, int64_t r1, int) { to_bf16(st.h.data() + r0 * D, h16 + r0 * D, size_t(r1 - r0) * D); });
     clk.mark(forward_profile::input);
 
     // 4. Post-norm transformer encoder layers.
-    const int M = B * S;
     const float scale = 1.0f / std::sqrt(float(hd));
     for (int l = 0; l < c.num_layers; ++l) {
         const mdmp_layer & L = m.layers[size_t(l)];
         const forward_state::layer_bf16 w16 = bf16 ? st.w16[size_t(l)] : forward_state::layer_bf16{};
-        linear(g, pool, st.h.data(), M, D, L.qkv_w.data(), w16.qkv, 3 * D, L.qkv_b.data(), st.qkv.data());
+        linear(g, pool, st.h.data(), h16, M, D, L.qkv_w.data(), w16.qkv, 3 * D, L.qkv_b.data(), st.qkv.data(), epilogue::none, qkv16);
         clk.mark(forward_profile::qkv);
         pool.run(B * H, [&](int task, int thread) {
             const int b = task / H, hh = task % H;
-            const float * q = st.qkv.data() + size_t(b) * S * 3 * D + size_t(hh) * hd;
-            const float * k = q + D;
-            const float * v = q + 2 * D;
-            attention_head(g, S, hd, q, k, v, 3 * D, scale, st.attn.data() + size_t(b) * S * D + size_t(hh) * hd, D,
-                           st.scores.data() + size_t(thread) * st.scores_stride);
+            const size_t at = size_t(b) * S * 3 * D + size_t(hh) * hd;
+            float * o = st.attn.data() + size_t(b) * S * D + size_t(hh) * hd;
+            float * scratch = st.scores.data() + size_t(thread) * st.scores_stride;
+            if (qkv16) return attention_head_bf16(S, hd, qkv16 + at, qkv16 + at + D, qkv16 + at + 2 * D, 3 * D, scale, o, D, scratch);
+            const float * q = st.qkv.data() + at;
+            attention_head(g, S, hd, q, q + D, q + 2 * D, 3 * D, scale, o, D, scratch);
         });
         clk.mark(forward_profile::attention);
-        linear(g, pool, st.attn.data(), M, D, L.out_w.data(), w16.out, D, L.out_b.data(), st.tmp.data());
+        linear(g, pool, st.attn.data(), nullptr, M, D, L.out_w.data(), w16.out, D, L.out_b.data(), st.tmp.data());
         clk.mark(forward_profile::out_proj);
         pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
-            residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln1_w.data(), L.ln1_b.data(), c.layer_norm_eps);
+            residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln1_w.data(), L.ln1_b.data(), c.layer_norm_eps,
+                               h16 ? h16 + r0 * D : nullptr);
         });
         clk.mark(forward_profile::norm);
-        linear(g, pool, st.h.data(), M, D, L.ff1_w.data(), w16.ff1, FF, L.ff1_b.data(), st.ff.data(),
-               c.activation == activation_kind::gelu ? epilogue::gelu : epilogue::relu);
+        linear(g, pool, st.h.data(), h16, M, D, L.ff1_w.data(), w16.ff1, FF, L.ff1_b.data(), st.ff.data(),
+               c.activation == activation_kind::gelu ? epilogue::gelu : epilogue::relu, ff16);
         clk.mark(forward_profile::ff1);
-        linear(g, pool, st.ff.data(), M, FF, L.ff2_w.data(), w16.ff2, D, L.ff2_b.data(), st.tmp.data());
+        linear(g, pool, st.ff.data(), ff16, M, FF, L.ff2_w.data(), w16.ff2, D, L.ff2_b.data(), st.tmp.data());
         clk.mark(forward_profile::ff2);
         pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
-            residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln2_w.data(), L.ln2_b.data(), c.layer_norm_eps);
+            residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln2_w.data(), L.ln2_b.data(), c.layer_norm_eps,
+                               h16 ? h16 + r0 * D : nullptr);
         });
         clk.mark(forward_profile::norm);
         if (trace) trace->layers.emplace_back(st.h.begin(), st.h.begin() + size_t(M) * D);
@@ -213,11 +226,12 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
 
     // 5. Output process on rows 1..N (the timestep token is dropped).
     if (c.use_gcn) {
-        gemm_run(g, pool, false, M, Fo, D, st.h.data(), D, m.output_w.data(), st.output_w16, Fo, st.support.data(), Fo);
+        gemm_run(g, pool, false, M, Fo, D, st.h.data(), h16, D, m.output_w.data(), st.output_w16, Fo, st.support.data(), Fo);
         mix_frames(g, pool, B, N, Fo, m.output_att.data(), st.support.data() + Fo, int64_t(S) * Fo, Fo, out, int64_t(N) * Fo, Fo, m.output_b.data());
     } else {
         for (int b = 0; b < B; ++b)
-            linear(g, pool, st.h.data() + (size_t(b) * S + 1) * D, N, D, m.output_w.data(), st.output_w16, Fo, m.output_b.data(), out + size_t(b) * N * Fo);
+            linear(g, pool, st.h.data() + (size_t(b) * S + 1) * D, h16 ? h16 + (size_t(b) * S + 1) * D : nullptr, N, D, m.output_w.data(), st.output_w16, Fo,
+                   m.output_b.data(), out + size_t(b) * N * Fo);
     }
     clk.mark(forward_profile::output);
 }

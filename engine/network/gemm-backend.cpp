@@ -59,18 +59,18 @@ void set_default_gemm_options(const gemm_options & o) {
     default_opts = o;
 }
 
-void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh, int ldb, float * C,
-              int ldc, float beta) {
-    if (o.precision == gemm_precision::bf16) onednn_gemm_bf16(trans_b, M, N, K, A, lda, B, Bh, ldb, C, ldc, beta);
+void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_t * Bh,
+              int ldb, float * C, int ldc, float beta) {
+    if (o.precision == gemm_precision::bf16) onednn_gemm_bf16(trans_b, M, N, K, A, Ah, lda, B, Bh, ldb, C, ldc, beta);
     else if (o.backend == gemm_backend::onednn) onednn_sgemm(trans_b, M, N, K, A, lda, B, ldb, C, ldc, beta);
     else gemm(trans_b, M, N, K, A, lda, B, ldb, C, ldc, beta);
 }
 
-void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh,
-              int ldb, float * C, int ldc, float beta) {
+void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B,
+              const bf16_t * Bh, int ldb, float * C, int ldc, float beta) {
     const double flops = 2.0 * M * N * K;
     if (pool.size() == 1 || flops < 4e6 || M < 64) {
-        gemm_run(o, trans_b, M, N, K, A, lda, B, Bh, ldb, C, ldc, beta);
+        gemm_run(o, trans_b, M, N, K, A, Ah, lda, B, Bh, ldb, C, ldc, beta);
         return;
     }
     const int T = pool.size();
@@ -78,7 +78,7 @@ void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, i
         // Row blocks rounded to multiples of 16 keep the kernels' panels full.
         const int b = int((int64_t(M) * task / T) & ~15LL);
         const int e = task + 1 == T ? M : int((int64_t(M) * (task + 1) / T) & ~15LL);
-        if (e > b) gemm_run(o, trans_b, e - b, N, K, A + int64_t(b) * lda, lda, B, Bh, ldb, C + int64_t(b) * ldc, ldc, beta);
+        if (e > b) gemm_run(o, trans_b, e - b, N, K, A + int64_t(b) * lda, Ah ? Ah + int64_t(b) * lda : nullptr, lda, B, Bh, ldb, C + int64_t(b) * ldc, ldc, beta);
     });
 }
 

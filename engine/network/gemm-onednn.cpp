@@ -5,6 +5,10 @@
 #include <cstring>
 #include <vector>
 
+#if defined(__AVX512BF16__) && defined(__AVX512BW__)
+#include <immintrin.h>
+#endif
+
 #if MDMP_HAVE_ONEDNN
 #include <oneapi/dnnl/dnnl.hpp>
 #include <omp.h>
@@ -16,14 +20,26 @@
 namespace mdmp {
 
 void to_bf16(const float * x, bf16_t * y, size_t n) {
-    for (size_t i = 0; i < n; ++i) {
-        uint32_t u;
-        std::memcpy(&u, &x[i], 4);
-        // NaN: keep a quiet NaN instead of rounding into Inf.
-        const bool nan = (u & 0x7fffffffu) > 0x7f800000u;
-        u = nan ? (u | 0x00400000u) : u + 0x7fffu + ((u >> 16) & 1u);
-        y[i] = bf16_t(u >> 16);
+    size_t i = 0;
+#if defined(__AVX512BF16__) && defined(__AVX512BW__)
+    // vcvtneps2bf16: twice the rate of the integer rounding below, which gives the same bits.
+    for (; i < n; i += 16) {
+        const __mmask16 m = n - i >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - i)) - 1);
+        _mm256_mask_storeu_epi16(y + i, m, __m256i(_mm512_cvtneps_pbh(_mm512_maskz_loadu_ps(m, x + i))));
     }
+#endif
+    for (; i < n; ++i) y[i] = round_to_bf16(x[i]);
+}
+
+bf16_t round_to_bf16(float x) {
+    uint32_t u;
+    std::memcpy(&u, &x, 4);
+    // NaN: keep a quiet NaN instead of rounding into Inf. Subnormals become signed zero, as the
+    // instruction makes them.
+    const bool nan = (u & 0x7fffffffu) > 0x7f800000u;
+    if ((u & 0x7f800000u) == 0) u &= 0x80000000u;
+    u = nan ? (u | 0x00400000u) : u + 0x7fffu + ((u >> 16) & 1u);
+    return bf16_t(u >> 16);
 }
 
 float bf16_to_float(bf16_t h) {
@@ -108,9 +124,10 @@ void run(thread_ctx & t, const mm_key & k, const void * A, const void * B, float
     e.prim.execute(t.stream, {{DNNL_ARG_SRC, e.src}, {DNNL_ARG_WEIGHTS, e.wei}, {DNNL_ARG_DST, e.dst}});
 }
 
-// Copies a strided [rows, cols] f32 block into a dense bf16 one.
+// Copies a strided [rows, cols] f32 block into a dense bf16 one. The buffer only grows: resizing it
+// down and up again between products of different K would zero-fill it each time.
 const bf16_t * convert(std::vector<bf16_t> & buf, const float * x, int rows, int cols, int ld) {
-    buf.resize(size_t(rows) * cols);
+    if (buf.size() < size_t(rows) * cols) buf.resize(size_t(rows) * cols);
     for (int r = 0; r < rows; ++r) to_bf16(x + int64_t(r) * ld, buf.data() + size_t(r) * cols, size_t(cols));
     return buf.data();
 }
@@ -125,17 +142,21 @@ void onednn_sgemm(bool trans_b, int M, int N, int K, const float * A, int lda, c
     run(t, {false, trans_b, M, N, K, lda, ldb, ldc, beta}, A, B, C);
 }
 
-void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh, int ldb, float * C, int ldc,
-                      float beta) {
+void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_t * Bh, int ldb,
+                      float * C, int ldc, float beta) {
     if (M <= 0 || N <= 0) return;
     thread_ctx & t = ctx();
-    const bf16_t * a = convert(t.a16, A, M, K, lda);
+    const bf16_t * a = Ah;
+    if (!a) {
+        a = convert(t.a16, A, M, K, lda);
+        lda = K;
+    }
     if (!Bh) {
         // Activations as B: converted densely, so the leading dimension becomes the row width.
         Bh = trans_b ? convert(t.b16, B, N, K, ldb) : convert(t.b16, B, K, N, ldb);
         ldb = trans_b ? K : N;
     }
-    run(t, {true, trans_b, M, N, K, K, ldb, ldc, beta}, a, Bh, C);
+    run(t, {true, trans_b, M, N, K, lda, ldb, ldc, beta}, a, Bh, C);
 }
 
 std::string onednn_kernel_name(bool bf16) {
@@ -156,7 +177,7 @@ bool onednn_available() { return false; }
 
 [[noreturn]] static void no_onednn() { fail("gemm: this build has no oneDNN (install libdnnl-dev and rebuild)"); }
 void onednn_sgemm(bool, int, int, int, const float *, int, const float *, int, float *, int, float) { no_onednn(); }
-void onednn_gemm_bf16(bool, int, int, int, const float *, int, const float *, const bf16_t *, int, float *, int, float) { no_onednn(); }
+void onednn_gemm_bf16(bool, int, int, int, const float *, const bf16_t *, int, const float *, const bf16_t *, int, float *, int, float) { no_onednn(); }
 std::string onednn_kernel_name(bool) { return "none"; }
 std::string onednn_version() { return "none"; }
 

@@ -17,13 +17,16 @@ bool onednn_available();
 // C[M,N] = A[M,K] · op(B) + beta·C, op(B) = B[K,N] or, with trans_b, B[N,K]ᵀ; in the calling thread.
 void onednn_sgemm(bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, int ldb, float * C, int ldc, float beta = 0.0f);
 
-// The same product with A and B rounded to bfloat16 (B given in f32, or already converted in Bh with
-// the same layout and ldb); f32 accumulation and output.
-void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, const bf16_t * Bh, int ldb, float * C, int ldc,
-                      float beta = 0.0f);
+// The same product with A and B rounded to bfloat16; f32 accumulation and output. Each operand is given
+// in f32 (A, B) or already rounded (Ah, Bh: the same layout and leading dimension, as to_bf16 rounds),
+// which is then read instead.
+void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_t * Bh, int ldb,
+                      float * C, int ldc, float beta = 0.0f);
 
-// Round to nearest even (NaN stays NaN).
+// Round to nearest even; NaN stays a (quiet) NaN, subnormals become signed zero (as AVX512-BF16's
+// vcvtneps2bf16 rounds, which runs it where the CPU has it).
 void to_bf16(const float * x, bf16_t * y, size_t n);
+bf16_t round_to_bf16(float x); // the same rounding of one value, without the instruction
 float bf16_to_float(bf16_t h);
 
 // The implementation oneDNN picks for a 512³ product ("brg:avx512_core", ...), for benchmark records.

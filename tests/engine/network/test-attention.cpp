@@ -155,3 +155,22 @@ TEST(Attention, SameBitsWhateverTheScratchHeld) {
         EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float))) << gemm_precision_name(p);
     }
 }
+
+// Rows already rounded to bf16 (the forward's qkv epilogue) give the same bits as the f32 rows rounded
+// inside the kernel; the NaN columns past hd are not read either way.
+TEST(Attention, Bf16RowsGiveTheSameBitsAsRoundingInside) {
+    if (!attention_fused(gemm_precision::bf16, 64) || !onednn_available()) GTEST_SKIP() << "no fused bf16 attention in this build";
+    const gemm_options o{gemm_backend::onednn, gemm_precision::bf16};
+    for (auto [S, hd] : {std::pair{197, 64}, std::pair{51, 128}, std::pair{1, 32}, std::pair{32, 64}}) {
+        const head_case c = make_case(S, hd, 5);
+        std::vector<bf16_t> q16(c.q.size()), k16(c.k.size()), v16(c.v.size());
+        to_bf16(c.q.data(), q16.data(), q16.size());
+        to_bf16(c.k.data(), k16.data(), k16.size());
+        to_bf16(c.v.data(), v16.data(), v16.size());
+        fvec a(size_t(S) * c.ldo), b(size_t(S) * c.ldo), scratch(attention_scratch_floats(S, hd));
+        attention_head(o, S, hd, c.q.data(), c.k.data(), c.v.data(), c.ld, 0.125f, a.data(), c.ldo, scratch.data());
+        attention_head_bf16(S, hd, q16.data(), k16.data(), v16.data(), c.ld, 0.125f, b.data(), c.ldo, scratch.data());
+        EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float))) << "S " << S << " hd " << hd;
+        EXPECT_TRUE(std::isfinite(b[0])) << "S " << S << " hd " << hd;
+    }
+}

@@ -112,3 +112,28 @@ TEST(Forward, Bf16StaysNearTheReference) {
     EXPECT_EQ(m.bf16->bytes(), bytes);
     EXPECT_EQ(st2.w16[0].qkv, st.w16[0].qkv);
 }
+
+// With bf16 the layer norms and ff1's epilogue round h and ff where they are made; the products then
+// convert nothing. The same numbers as each product rounding its own input (the GELU's last float can
+// differ where a row's tail is computed apart), on the second of two different inputs as on the first.
+TEST(Forward, Bf16RoundedWhereMadeMatchesPerProductRounding) {
+    if (!onednn_available()) GTEST_SKIP() << "built without oneDNN";
+    mdmp_model m = load_model(fixture("tiny_lv.model.safetensors"));
+    golden_forward gf("tiny_lv");
+    thread_pool pool(2);
+    forward_state fused(m, gf.B, pool, {gemm_backend::onednn, gemm_precision::bf16});
+    forward_state per_product(m, gf.B, pool, {gemm_backend::onednn, gemm_precision::bf16});
+    per_product.round_where_made = false;
+    const auto & c = m.config;
+    const size_t n = size_t(gf.B) * c.n_frames * c.out_feats();
+    std::vector<float> a(n), b(n);
+    forward_inputs in = gf.inputs(m);
+    std::vector<float> x(in.x, in.x + size_t(gf.B) * c.n_frames * c.n_feats);
+    in.x = x.data();
+    for (int round = 0; round < 2; ++round) {
+        forward(fused, in, a.data());
+        forward(per_product, in, b.data());
+        EXPECT_LE(max_abs_diff(a.data(), b.data(), n), 1e-5f * max_abs(b.data(), n)) << "round " << round;
+        for (auto & v : x) v = -0.5f * v + 0.1f;
+    }
+}

@@ -55,7 +55,7 @@ TEST(GemmBackend, PooledProductsMatchNaive) {
     if (onednn_available()) all.push_back({gemm_backend::onednn, gemm_precision::fp32});
     for (const gemm_options & o : all) {
         std::vector<float> C(size_t(M) * N);
-        gemm_run(o, pool, true, M, N, K, A.data(), K, B.data(), nullptr, K, C.data(), N);
+        gemm_run(o, pool, true, M, N, K, A.data(), nullptr, K, B.data(), nullptr, K, C.data(), N);
         double err = 0;
         for (int i = 0; i < M; ++i)
             for (int j = 0; j < N; ++j) {

@@ -1,7 +1,9 @@
 #include "engine/network/gemm-onednn.h"
 #include "tests/test-util.h"
 
+#include <cstring>
 #include <random>
+#include <vector>
 
 using namespace mdmp;
 using namespace mdmp::test;
@@ -41,6 +43,26 @@ TEST(GemmOnednn, Bf16RoundsToNearestEven) {
     EXPECT_EQ(h[3], 0xc020);
     EXPECT_EQ(h[4], 0x3f81); // below halfway
     EXPECT_EQ(bf16_to_float(0x3f81), 1.0f + 1.0f / 128);
+    // The instruction's rules where it runs, the same bits where it does not; odd lengths take the tail.
+    uint32_t special[] = {0x000116c2u, 0x800116c2u, 0x00800000u, 0x7fc00000u, 0x7f800001u, 0xff812345u, 0x7f7fffffu};
+    const bf16_t want[] = {0x0000, 0x8000, 0x0080, 0x7fc0, 0x7fc0, 0xffc1, 0x7f80};
+    std::vector<float> xs(37);
+    for (size_t i = 0; i < xs.size(); ++i) std::memcpy(&xs[i], &special[i % 7], 4);
+    std::vector<bf16_t> hs(xs.size() + 1, 0x1234);
+    to_bf16(xs.data(), hs.data(), xs.size());
+    for (size_t i = 0; i < xs.size(); ++i) EXPECT_EQ(hs[i], want[i % 7]) << i;
+    EXPECT_EQ(hs[xs.size()], 0x1234) << "wrote past the end";
+    // The one-value rounding (the tail, and CPUs without the instruction) agrees bit for bit.
+    std::mt19937 rng(3);
+    for (int i = 0; i < 100000; ++i) {
+        uint32_t u = uint32_t(rng());
+        if (i % 4 == 0) u &= 0x807fffffu; // subnormals and zeros
+        float f;
+        std::memcpy(&f, &u, 4);
+        bf16_t h;
+        to_bf16(&f, &h, 1);
+        ASSERT_EQ(h, round_to_bf16(f)) << std::hex << u;
+    }
 }
 
 TEST(GemmOnednn, MatchesNaiveOnStridedOperands) {
@@ -63,20 +85,23 @@ TEST(GemmOnednn, MatchesNaiveOnStridedOperands) {
         EXPECT_LT(err, 2e-5) << M << "x" << N << "x" << K;
         EXPECT_EQ(C[size_t(ldc) - 1], C0[size_t(ldc) - 1]) << "wrote into the row padding";
 
-        // bf16: the exact product of the rounded inputs (f32 accumulation), B from f32 or pre-converted.
+        // bf16: the exact product of the rounded inputs (f32 accumulation), each operand from f32 or
+        // pre-converted (A keeping its row stride lda).
         const auto refh = naive(tb, M, N, K, rounded(A), lda, rounded(B), ldb, C0, ldc, beta);
-        std::vector<bf16_t> Bh(B.size());
+        std::vector<bf16_t> Ah(A.size()), Bh(B.size());
+        to_bf16(A.data(), Ah.data(), A.size());
         to_bf16(B.data(), Bh.data(), B.size());
-        for (bool pre : {false, true}) {
+        for (int pre = 0; pre < 4; ++pre) {
             std::vector<float> Ch = C0;
-            onednn_gemm_bf16(tb, M, N, K, A.data(), lda, B.data(), pre ? Bh.data() : nullptr, ldb, Ch.data(), ldc, beta);
+            onednn_gemm_bf16(tb, M, N, K, pre & 2 ? nullptr : A.data(), pre & 2 ? Ah.data() : nullptr, lda, B.data(), pre & 1 ? Bh.data() : nullptr, ldb,
+                             Ch.data(), ldc, beta);
             double eh = 0, e32 = 0;
             for (int i = 0; i < M; ++i)
                 for (int j = 0; j < N; ++j) {
                     eh = std::max(eh, std::fabs(refh[size_t(i) * N + j] - Ch[size_t(i) * ldc + j]));
                     e32 = std::max(e32, std::fabs(ref[size_t(i) * N + j] - Ch[size_t(i) * ldc + j]));
                 }
-            EXPECT_LT(eh, 2e-5) << "bf16 " << M << "x" << N << "x" << K << (pre ? " pre-converted" : "");
+            EXPECT_LT(eh, 2e-5) << "bf16 " << M << "x" << N << "x" << K << (pre & 2 ? " A pre-converted" : "") << (pre & 1 ? " B pre-converted" : "");
             if (K > 3) {
                 EXPECT_GT(e32, 1e-4) << "bf16 result equals fp32: inputs were not rounded";
             }
