@@ -88,6 +88,12 @@ void transpose_rows(int rows, int cvec, Row row, float * dst, int64_t ldd) {
         }
 }
 
+// A product's 16 results, stored as f32, or rounded to bf16 (as to_bf16) for the next bf16 product.
+inline void store16(float * p, __m512 v) { _mm512_storeu_ps(p, v); }
+#if defined(MDMP_ATTN_BF16)
+inline void store16(bf16_t * p, __m512 v) { _mm256_storeu_si256(reinterpret_cast<__m256i *>(p), __m256i(_mm512_cvtneps_pbh(v))); }
+#endif
+
 // One step of a register-blocked product, acc += a · b: fp32 FMA on a broadcast float, or vdpbf16ps on
 // a broadcast pair of bf16 values against 16 column pairs.
 struct f32_op {
@@ -99,8 +105,8 @@ struct f32_op {
 
 // C[R, 16·V] = row_scale · (A[R, K] · B[K, 16·V]): A read by broadcast (row stride lda), B by rows
 // (stride ldb); row_scale per row, or none.
-template <typename Op, int R, int V>
-inline void outer(int K, const typename Op::elem * A, int lda, const typename Op::elem * B, int ldb, float * C, int ldc, const float * row_scale) {
+template <typename Op, int R, int V, typename Out>
+inline void outer(int K, const typename Op::elem * A, int lda, const typename Op::elem * B, int ldb, Out * C, int ldc, const float * row_scale) {
     __m512 acc[R][V];
 #pragma GCC unroll 8
     for (int r = 0; r < R; ++r)
@@ -119,33 +125,33 @@ inline void outer(int K, const typename Op::elem * A, int lda, const typename Op
     for (int r = 0; r < R; ++r) {
         const __m512 f = _mm512_set1_ps(row_scale ? row_scale[r] : 1.0f);
 #pragma GCC unroll 4
-        for (int c = 0; c < V; ++c) _mm512_storeu_ps(C + int64_t(r) * ldc + 16 * c, _mm512_mul_ps(acc[r][c], f));
+        for (int c = 0; c < V; ++c) store16(C + int64_t(r) * ldc + 16 * c, _mm512_mul_ps(acc[r][c], f));
     }
 }
 
-template <typename Op, int R>
-void outer_rows(int K, const typename Op::elem * A, int lda, const typename Op::elem * B, int ldb, float * C, int ldc, int nvec, const float * rs) {
+template <typename Op, int R, typename Out>
+void outer_rows(int K, const typename Op::elem * A, int lda, const typename Op::elem * B, int ldb, Out * C, int ldc, int nvec, const float * rs) {
     int c = 0;
-    for (; c + NV <= nvec; c += NV) outer<Op, R, NV>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs);
+    for (; c + NV <= nvec; c += NV) outer<Op, R, NV, Out>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs);
     switch (nvec - c) {
-    case 3: outer<Op, R, 3>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs); break;
-    case 2: outer<Op, R, 2>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs); break;
-    case 1: outer<Op, R, 1>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs); break;
+    case 3: outer<Op, R, 3, Out>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs); break;
+    case 2: outer<Op, R, 2, Out>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs); break;
+    case 1: outer<Op, R, 1, Out>(K, A, lda, B + 16 * c, ldb, C + 16 * c, ldc, rs); break;
     default: break;
     }
 }
 
 // The product for `rows` ≤ MR rows and nvec column vectors.
-template <typename Op>
-void outer_block(int rows, int K, const typename Op::elem * A, int lda, const typename Op::elem * B, int ldb, float * C, int ldc, int nvec,
+template <typename Op, typename Out>
+void outer_block(int rows, int K, const typename Op::elem * A, int lda, const typename Op::elem * B, int ldb, Out * C, int ldc, int nvec,
                  const float * rs = nullptr) {
     switch (rows) {
-    case 6: outer_rows<Op, 6>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
-    case 5: outer_rows<Op, 5>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
-    case 4: outer_rows<Op, 4>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
-    case 3: outer_rows<Op, 3>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
-    case 2: outer_rows<Op, 2>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
-    case 1: outer_rows<Op, 1>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
+    case 6: outer_rows<Op, 6, Out>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
+    case 5: outer_rows<Op, 5, Out>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
+    case 4: outer_rows<Op, 4, Out>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
+    case 3: outer_rows<Op, 3, Out>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
+    case 2: outer_rows<Op, 2, Out>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
+    case 1: outer_rows<Op, 1, Out>(K, A, lda, B, ldb, C, ldc, nvec, rs); break;
     default: break;
     }
 }
@@ -231,8 +237,8 @@ struct bf16_rows {
     __m256i v16(int j, int d) const { return _mm256_loadu_si256(reinterpret_cast<const __m256i *>(v + int64_t(j) * ld + d)); }
 };
 
-template <typename Rows>
-void fused_bf16(int S, int hd, const Rows & in, float scale, float * out, int ldo, float * scratch) {
+template <typename Rows, typename Out>
+void fused_bf16(int S, int hd, const Rows & in, float scale, Out * out, int ldo, float * scratch) {
     const int Sp = int(round_up(size_t(S), 32)), hp = hd / 2, Kp = (S + 1) / 2;
     u32 * q16 = reinterpret_cast<u32 *>(scratch);          // Q [S, hd/2 pairs]
     u32 * kt16 = q16 + round_up(size_t(S) * hp, 16);       // Kᵀ [hd/2 pairs, Sp]; columns S.. masked
@@ -295,6 +301,15 @@ void attention_head(const gemm_options & o, int S, int hd, const float * q, cons
 }
 
 void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, float * out, int ldo,
+                         float * scratch) {
+#if defined(MDMP_ATTN_BF16)
+    if (attention_fused(gemm_precision::bf16, hd)) return fused_bf16(S, hd, bf16_rows{q, k, v, ld}, scale, out, ldo, scratch);
+#endif
+    (void) S, (void) q, (void) k, (void) v, (void) ld, (void) scale, (void) out, (void) ldo, (void) scratch;
+    fail("attention: no fused bf16 kernel for head size %d in this build", hd);
+}
+
+void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, bf16_t * out, int ldo,
                          float * scratch) {
 #if defined(MDMP_ATTN_BF16)
     if (attention_fused(gemm_precision::bf16, hd)) return fused_bf16(S, hd, bf16_rows{q, k, v, ld}, scale, out, ldo, scratch);

@@ -30,6 +30,9 @@ void attention_head(const gemm_options & o, int S, int hd, const float * q, cons
 // attention_fused(bf16, hd) holds; elsewhere it throws.
 void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, float * out, int ldo,
                          float * scratch);
+// And with the output rounded to bf16 as it is stored (the out projection's input).
+void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, bf16_t * out, int ldo,
+                         float * scratch);
 
 // The unfused path (two GEMMs on `o`'s backend and a row softmax), for tests and benchmarks.
 void attention_head_unfused(const gemm_options & o, int S, int hd, const float * q, const float * k, const float * v, int ld, float scale,

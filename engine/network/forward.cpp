@@ -51,7 +51,10 @@ forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, g
     tok2.resize(B * D);
     if (gemm.precision == gemm_precision::bf16) {
         h16.resize(B * S * D);
-        if (attention_fused(gemm_precision::bf16, c.head_dim())) qkv16.resize(B * S * 3 * D);
+        if (attention_fused(gemm_precision::bf16, c.head_dim())) {
+            qkv16.resize(B * S * 3 * D);
+            attn16.resize(B * S * D);
+        }
         ff16.resize(B * S * size_t(c.ff_size));
     }
 }
@@ -183,6 +186,7 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
     bf16_t * h16 = bf16 && st.round_where_made ? st.h16.data() : nullptr;
     bf16_t * ff16 = bf16 && st.round_where_made ? st.ff16.data() : nullptr;
     bf16_t * qkv16 = h16 && !st.qkv16.empty() ? st.qkv16.data() : nullptr;
+    bf16_t * attn16 = qkv16 ? st.attn16.data() : nullptr;
     if (h16) // the first qkv product's input; the layer norms write the later ones
         pool.parallel_for(M, 64, [&](int64_t r0, int64_t r1, int) { to_bf16(st.h.data() + r0 * D, h16 + r0 * D, size_t(r1 - r0) * D); });
     clk.mark(forward_profile::input);
@@ -197,14 +201,15 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
         pool.run(B * H, [&](int task, int thread) {
             const int b = task / H, hh = task % H;
             const size_t at = size_t(b) * S * 3 * D + size_t(hh) * hd;
-            float * o = st.attn.data() + size_t(b) * S * D + size_t(hh) * hd;
+            const size_t ot = size_t(b) * S * D + size_t(hh) * hd;
+            float * o = st.attn.data() + ot;
             float * scratch = st.scores.data() + size_t(thread) * st.scores_stride;
-            if (qkv16) return attention_head_bf16(S, hd, qkv16 + at, qkv16 + at + D, qkv16 + at + 2 * D, 3 * D, scale, o, D, scratch);
+            if (qkv16) return attention_head_bf16(S, hd, qkv16 + at, qkv16 + at + D, qkv16 + at + 2 * D, 3 * D, scale, attn16 + ot, D, scratch);
             const float * q = st.qkv.data() + at;
             attention_head(g, S, hd, q, q + D, q + 2 * D, 3 * D, scale, o, D, scratch);
         });
         clk.mark(forward_profile::attention);
-        linear(g, pool, st.attn.data(), nullptr, M, D, L.out_w.data(), w16.out, D, L.out_b.data(), st.tmp.data());
+        linear(g, pool, st.attn.data(), attn16, M, D, L.out_w.data(), w16.out, D, L.out_b.data(), st.tmp.data());
         clk.mark(forward_profile::out_proj);
         pool.parallel_for(M, 32, [&](int64_t r0, int64_t r1, int) {
             residual_layernorm(st.h.data() + r0 * D, st.tmp.data() + r0 * D, int(r1 - r0), D, L.ln1_w.data(), L.ln1_b.data(), c.layer_norm_eps,

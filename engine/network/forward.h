@@ -82,12 +82,14 @@ struct forward_state {
     fvec support; // [B, S, max(D, Fo)]
     fvec tok;     // [B, D]
     fvec tok2;    // [B, D]
-    // bf16 precision only: h, qkv and ff rounded where they are made (the layer norms, the epilogues of
-    // the qkv and ff1 products), so the products and attention that read them convert nothing. false:
+    // bf16 precision only: h, qkv, the attention output and ff rounded where they are made (the layer
+    // norms, the epilogues of the qkv and ff1 products, attention's stores), so the products and attention
+    // that read them convert nothing. false:
     // each product converts its own input (tests compare the two).
     bool round_where_made = true;
     std::vector<bf16_t, aligned64<bf16_t>> h16;   // [B, S, D]
     std::vector<bf16_t, aligned64<bf16_t>> qkv16; // [B, S, 3D], where attention has a kernel reading it
+    std::vector<bf16_t, aligned64<bf16_t>> attn16; // [B, S, D], that kernel's output
     std::vector<bf16_t, aligned64<bf16_t>> ff16;  // [B, S, ff]
 };
 

@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__AVX512BF16__) && defined(__AVX512BW__)
+#if defined(__AVX512F__)
 #include <immintrin.h>
 #endif
 
@@ -19,6 +19,53 @@ void add_bias(float * X, int rows, int cols, int ld, const float * b) {
     carr bb(b, cols);
     for (int r = 0; r < rows; ++r) arr(X + size_t(r) * ld, cols) += bb;
 }
+
+#if defined(__AVX512F__)
+
+namespace {
+
+__mmask16 tail16(int n) { return n >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << n) - 1); }
+
+// One row in three passes over registers (Eigen's expression takes six): x + y and its sum, the
+// squared deviations, then the affine normalisation, stored as f32 and, where asked, as bf16.
+void residual_layernorm_row(float * x, const float * y, int D, const float * w, const float * b, float eps, bf16_t * x16) {
+    __m512 s = _mm512_setzero_ps();
+    for (int j = 0; j < D; j += 16) {
+        const __mmask16 m = tail16(D - j);
+        const __m512 v = _mm512_add_ps(_mm512_maskz_loadu_ps(m, x + j), _mm512_maskz_loadu_ps(m, y + j));
+        _mm512_mask_storeu_ps(x + j, m, v);
+        s = _mm512_add_ps(s, v);
+    }
+    const __m512 mean = _mm512_set1_ps(_mm512_reduce_add_ps(s) / float(D));
+    __m512 q = _mm512_setzero_ps();
+    for (int j = 0; j < D; j += 16) {
+        const __mmask16 m = tail16(D - j);
+        const __m512 d = _mm512_maskz_sub_ps(m, _mm512_maskz_loadu_ps(m, x + j), mean);
+        q = _mm512_fmadd_ps(d, d, q);
+    }
+    const __m512 inv = _mm512_set1_ps(1.0f / std::sqrt(_mm512_reduce_add_ps(q) / float(D) + eps));
+    for (int j = 0; j < D; j += 16) {
+        const __mmask16 m = tail16(D - j);
+        const __m512 d = _mm512_sub_ps(_mm512_maskz_loadu_ps(m, x + j), mean);
+        const __m512 o = _mm512_fmadd_ps(_mm512_mul_ps(d, inv), _mm512_maskz_loadu_ps(m, w + j), _mm512_maskz_loadu_ps(m, b + j));
+        _mm512_mask_storeu_ps(x + j, m, o);
+#if defined(__AVX512BF16__) && defined(__AVX512BW__)
+        if (x16) _mm256_mask_storeu_epi16(x16 + j, m, __m256i(_mm512_cvtneps_pbh(o)));
+#endif
+    }
+#if !(defined(__AVX512BF16__) && defined(__AVX512BW__))
+    if (x16) to_bf16(x, x16, size_t(D));
+#endif
+}
+
+} // namespace
+
+void residual_layernorm(float * X, const float * Y, int rows, int D, const float * w, const float * b, float eps, bf16_t * X16) {
+    for (int r = 0; r < rows; ++r)
+        residual_layernorm_row(X + size_t(r) * D, Y + size_t(r) * D, D, w, b, eps, X16 ? X16 + size_t(r) * D : nullptr);
+}
+
+#else
 
 void residual_layernorm(float * X, const float * Y, int rows, int D, const float * w, const float * b, float eps, bf16_t * X16) {
     carr ww(w, D), bb(b, D);
@@ -33,6 +80,8 @@ void residual_layernorm(float * X, const float * Y, int rows, int D, const float
         if (X16) to_bf16(x.data(), X16 + size_t(r) * D, size_t(D));
     }
 }
+
+#endif
 
 void bias_act_to_bf16(const float * X, int rows, int cols, int ld, const float * b, epilogue act, bf16_t * X16) {
 #if defined(__AVX512BF16__) && defined(__AVX512BW__)

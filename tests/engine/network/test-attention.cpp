@@ -172,5 +172,13 @@ TEST(Attention, Bf16RowsGiveTheSameBitsAsRoundingInside) {
         attention_head_bf16(S, hd, q16.data(), k16.data(), v16.data(), c.ld, 0.125f, b.data(), c.ldo, scratch.data());
         EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(float))) << "S " << S << " hd " << hd;
         EXPECT_TRUE(std::isfinite(b[0])) << "S " << S << " hd " << hd;
+        // Output in bf16: the rounding of the f32 output, and nothing written past hd in a row.
+        std::vector<bf16_t> o16(size_t(S) * c.ldo, 0x1234), want(static_cast<size_t>(hd));
+        attention_head_bf16(S, hd, q16.data(), k16.data(), v16.data(), c.ld, 0.125f, o16.data(), c.ldo, scratch.data());
+        for (int i = 0; i < S; ++i) {
+            to_bf16(b.data() + size_t(i) * c.ldo, want.data(), size_t(hd));
+            ASSERT_EQ(0, std::memcmp(want.data(), o16.data() + size_t(i) * c.ldo, size_t(hd) * sizeof(bf16_t))) << "S " << S << " hd " << hd << " row " << i;
+            ASSERT_EQ(o16[size_t(i) * c.ldo + size_t(hd)], 0x1234) << "S " << S << " hd " << hd;
+        }
     }
 }
