@@ -250,9 +250,9 @@ void BM_gemm_ceiling(benchmark::State & state) {
     if (backend_skipped(state, state.range(1))) return;
     const gemm_options o = backend_arg(state.range(1));
     std::vector<float> A(size_t(n) * n, 0.5f), B(size_t(n) * n, 0.25f), C(size_t(n) * n);
-    std::vector<bf16_t> Bh(B.size());
-    to_bf16(B.data(), Bh.data(), B.size());
-    const bf16_t * bh = o.precision == gemm_precision::bf16 ? Bh.data() : nullptr;
+    // bf16: the weight packed as the engine packs its weights (the library's best case, like the engine's).
+    const bf16_weight Bw = o.precision == gemm_precision::bf16 ? make_bf16_weight(true, n, n, B.data(), n) : bf16_weight{};
+    const bf16_weight * bh = o.precision == gemm_precision::bf16 ? &Bw : nullptr;
     blas_use_caller_threads();
     gemm_run(o, pool(), true, n, n, n, A.data(), nullptr, n, B.data(), bh, n, C.data(), n);
     for (auto _ : state) {

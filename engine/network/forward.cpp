@@ -28,12 +28,14 @@ forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, g
     gemm_fp32 = {gemm.backend, gemm_precision::fp32};
     if (gemm.precision == gemm_precision::bf16) {
         bf16_weights & w = *m.bf16;
-        input_w16 = w.get(names::input_weight, m.input_w);
-        output_w16 = w.get(names::output_weight, m.output_w);
+        // The GCN's weights are [in, out] (products without trans_b), Linear's [out, in].
+        const int F = c.n_feats, Fo = c.out_feats(), FF = c.ff_size, Dm = c.latent_dim;
+        input_w16 = w.get(names::input_weight, m.input_w, !c.use_gcn, F, Dm);
+        output_w16 = w.get(names::output_weight, m.output_w, !c.use_gcn, Dm, Fo);
         for (int l = 0; l < c.num_layers; ++l) {
             const mdmp_layer & L = m.layers[size_t(l)];
-            w16.push_back({w.get(names::layer(l, names::layer_qkv_w), L.qkv_w), w.get(names::layer(l, names::layer_out_w), L.out_w),
-                           w.get(names::layer(l, names::layer_ff1_w), L.ff1_w), w.get(names::layer(l, names::layer_ff2_w), L.ff2_w)});
+            w16.push_back({w.get(names::layer(l, names::layer_qkv_w), L.qkv_w, true, Dm, 3 * Dm), w.get(names::layer(l, names::layer_out_w), L.out_w, true, Dm, Dm),
+                           w.get(names::layer(l, names::layer_ff1_w), L.ff1_w, true, Dm, FF), w.get(names::layer(l, names::layer_ff2_w), L.ff2_w, true, FF, Dm)});
         }
     }
     x_in.resize(B * N * size_t(c.n_feats));
@@ -75,7 +77,7 @@ struct stage_clock {
 
 // C[M, N] = A[M, K] · W[N, K]ᵀ + bias, then the activation, split by rows over the pool. A16: A already
 // rounded to bf16 (bf16 precision), or nullptr; C16: C is also wanted rounded to bf16 (bf16 precision).
-void linear(const gemm_options & o, thread_pool & pool, const float * A, const bf16_t * A16, int M, int K, const float * W, const bf16_t * W16, int N,
+void linear(const gemm_options & o, thread_pool & pool, const float * A, const bf16_t * A16, int M, int K, const float * W, const bf16_weight * W16, int N,
             const float * bias, float * C, epilogue ep = epilogue::none, bf16_t * C16 = nullptr) {
     const int T = (pool.size() > 1 && M >= 64) ? pool.size() : 1;
     pool.run(T, [&](int task, int) {

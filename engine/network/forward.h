@@ -65,11 +65,11 @@ struct forward_state {
 
     // bf16 weight matrices (model.bf16), set with bf16 precision only.
     struct layer_bf16 {
-        const bf16_t *qkv = nullptr, *out = nullptr, *ff1 = nullptr, *ff2 = nullptr;
+        const bf16_weight *qkv = nullptr, *out = nullptr, *ff1 = nullptr, *ff2 = nullptr;
     };
     std::vector<layer_bf16> w16;
-    const bf16_t * input_w16 = nullptr;
-    const bf16_t * output_w16 = nullptr;
+    const bf16_weight * input_w16 = nullptr;
+    const bf16_weight * output_w16 = nullptr;
 
     fvec x_in;    // [B, N, F]
     fvec h;       // [B, S, D]

@@ -59,15 +59,15 @@ void set_default_gemm_options(const gemm_options & o) {
     default_opts = o;
 }
 
-void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_t * Bh,
-              int ldb, float * C, int ldc, float beta) {
+void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B,
+              const bf16_weight * Bh, int ldb, float * C, int ldc, float beta) {
     if (o.precision == gemm_precision::bf16) onednn_gemm_bf16(trans_b, M, N, K, A, Ah, lda, B, Bh, ldb, C, ldc, beta);
     else if (o.backend == gemm_backend::onednn) onednn_sgemm(trans_b, M, N, K, A, lda, B, ldb, C, ldc, beta);
     else gemm(trans_b, M, N, K, A, lda, B, ldb, C, ldc, beta);
 }
 
 void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B,
-              const bf16_t * Bh, int ldb, float * C, int ldc, float beta) {
+              const bf16_weight * Bh, int ldb, float * C, int ldc, float beta) {
     const double flops = 2.0 * M * N * K;
     if (pool.size() == 1 || flops < 4e6 || M < 64) {
         gemm_run(o, trans_b, M, N, K, A, Ah, lda, B, Bh, ldb, C, ldc, beta);

@@ -33,14 +33,14 @@ void set_default_gemm_options(const gemm_options & o);
 // shape the network uses, bench/run.sh), else OpenBLAS; bf16: oneDNN, the only bf16 backend.
 gemm_options resolve_gemm_options(gemm_options o);
 
-// One product in the calling thread on the chosen (resolved) backend. Ah, Bh: A or B already in bf16
-// (an activation rounded where it was made, a weight converted at load; nullptr: none), read instead of
-// A or B with bf16 precision; fp32 reads A and B.
-void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_t * Bh,
-              int ldb, float * C, int ldc, float beta = 0.0f);
+// One product in the calling thread on the chosen (resolved) backend. Ah: A already in bf16 (an
+// activation rounded where it was made), Bw: B as a bf16 weight (converted at load); nullptr: none.
+// With bf16 precision they are read instead of A or B; fp32 reads A and B.
+void gemm_run(const gemm_options & o, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B,
+              const bf16_weight * Bw, int ldb, float * C, int ldc, float beta = 0.0f);
 
 // The same split by rows over the pool (as gemm(pool, ...) in gemm.h).
 void gemm_run(const gemm_options & o, thread_pool & pool, bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B,
-              const bf16_t * Bh, int ldb, float * C, int ldc, float beta = 0.0f);
+              const bf16_weight * Bw, int ldb, float * C, int ldc, float beta = 0.0f);
 
 } // namespace mdmp

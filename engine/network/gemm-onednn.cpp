@@ -61,14 +61,14 @@ dnnl::engine & cpu_engine() {
 }
 
 struct mm_key {
-    bool bf16, trans_b;
+    bool bf16, trans_b, packed_b;
     int M, N, K, lda, ldb, ldc;
     float beta;
     bool operator==(const mm_key &) const = default;
 };
 struct mm_key_hash {
     size_t operator()(const mm_key & k) const {
-        size_t h = size_t(k.bf16) | size_t(k.trans_b) << 1;
+        size_t h = size_t(k.bf16) | size_t(k.trans_b) << 1 | size_t(k.packed_b) << 2;
         for (int v : {k.M, k.N, k.K, k.lda, k.ldb, k.ldc}) h = h * 1000003u ^ size_t(v);
         uint32_t b;
         std::memcpy(&b, &k.beta, 4);
@@ -94,12 +94,22 @@ thread_ctx & ctx() {
     return c;
 }
 
+// The layout oneDNN's bf16 product picks for B when free to (the same for every M: checked on the
+// network's shapes, and a product given it runs correctly whatever it would have picked).
+memory::desc packed_weight_desc(int K, int N) {
+    const memory::desc src({64, K}, memory::data_type::bf16, memory::dims{K, 1});
+    const memory::desc wei({K, N}, memory::data_type::bf16, memory::format_tag::any);
+    const memory::desc dst({64, N}, memory::data_type::f32, memory::dims{N, 1});
+    return dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, wei, dst), cpu_engine()).weights_desc();
+}
+
 mm_entry & entry(thread_ctx & t, const mm_key & k) {
     auto it = t.cache.find(k);
     if (it != t.cache.end()) return *it->second;
     const auto dt = k.bf16 ? memory::data_type::bf16 : memory::data_type::f32;
     const memory::desc src({k.M, k.K}, dt, memory::dims{k.lda, 1});
-    const memory::desc wei({k.K, k.N}, dt, k.trans_b ? memory::dims{1, k.ldb} : memory::dims{k.ldb, 1});
+    const memory::desc wei = k.packed_b ? packed_weight_desc(k.K, k.N)
+                                        : memory::desc({k.K, k.N}, dt, k.trans_b ? memory::dims{1, k.ldb} : memory::dims{k.ldb, 1});
     const memory::desc dst({k.M, k.N}, memory::data_type::f32, memory::dims{k.ldc, 1});
     dnnl::primitive_attr attr;
     if (k.beta != 0.0f) {
@@ -139,24 +149,40 @@ bool onednn_available() { return true; }
 void onednn_sgemm(bool trans_b, int M, int N, int K, const float * A, int lda, const float * B, int ldb, float * C, int ldc, float beta) {
     if (M <= 0 || N <= 0) return;
     thread_ctx & t = ctx();
-    run(t, {false, trans_b, M, N, K, lda, ldb, ldc, beta}, A, B, C);
+    run(t, {false, trans_b, false, M, N, K, lda, ldb, ldc, beta}, A, B, C);
 }
 
-void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_t * Bh, int ldb,
-                      float * C, int ldc, float beta) {
+bf16_weight make_bf16_weight(bool trans_b, int K, int N, const float * B, int ldb) {
+    bf16_weight w{trans_b, K, N, true, {}};
+    thread_ctx & t = ctx(); // this thread runs oneDNN inline, the reorder too
+    const bf16_t * plain = trans_b ? convert(t.b16, B, N, K, ldb) : convert(t.b16, B, K, N, ldb);
+    const memory::desc from({K, N}, memory::data_type::bf16, trans_b ? memory::dims{1, K} : memory::dims{N, 1});
+    const memory::desc to = packed_weight_desc(K, N);
+    w.data.assign((to.get_size() + 1) / 2, 0); // the blocks' padding stays zero
+    memory src(from, cpu_engine(), const_cast<bf16_t *>(plain)), dst(to, cpu_engine(), w.data.data());
+    dnnl::reorder(src, dst).execute(t.stream, src, dst);
+    t.stream.wait();
+    return w;
+}
+
+void onednn_gemm_bf16(bool trans_b, int M, int N, int K, const float * A, const bf16_t * Ah, int lda, const float * B, const bf16_weight * Bw,
+                      int ldb, float * C, int ldc, float beta) {
     if (M <= 0 || N <= 0) return;
+    if (Bw && (Bw->trans_b != trans_b || Bw->K != K || Bw->N != N || !Bw->packed))
+        fail("gemm: a bf16 weight made for %s%d x %d used as %s%d x %d", Bw->trans_b ? "transposed " : "", Bw->K, Bw->N, trans_b ? "transposed " : "", K, N);
     thread_ctx & t = ctx();
     const bf16_t * a = Ah;
     if (!a) {
         a = convert(t.a16, A, M, K, lda);
         lda = K;
     }
-    if (!Bh) {
+    const bf16_t * b = Bw ? Bw->data.data() : nullptr;
+    if (!b) {
         // Activations as B: converted densely, so the leading dimension becomes the row width.
-        Bh = trans_b ? convert(t.b16, B, N, K, ldb) : convert(t.b16, B, K, N, ldb);
+        b = trans_b ? convert(t.b16, B, N, K, ldb) : convert(t.b16, B, K, N, ldb);
         ldb = trans_b ? K : N;
     }
-    run(t, {true, trans_b, M, N, K, lda, ldb, ldc, beta}, a, Bh, C);
+    run(t, {true, trans_b, Bw != nullptr, M, N, K, lda, Bw ? 0 : ldb, ldc, beta}, a, b, C);
 }
 
 std::string onednn_kernel_name(bool bf16) {
@@ -177,7 +203,14 @@ bool onednn_available() { return false; }
 
 [[noreturn]] static void no_onednn() { fail("gemm: this build has no oneDNN (install libdnnl-dev and rebuild)"); }
 void onednn_sgemm(bool, int, int, int, const float *, int, const float *, int, float *, int, float) { no_onednn(); }
-void onednn_gemm_bf16(bool, int, int, int, const float *, const bf16_t *, int, const float *, const bf16_t *, int, float *, int, float) { no_onednn(); }
+void onednn_gemm_bf16(bool, int, int, int, const float *, const bf16_t *, int, const float *, const bf16_weight *, int, float *, int, float) { no_onednn(); }
+
+bf16_weight make_bf16_weight(bool trans_b, int K, int N, const float * B, int ldb) {
+    bf16_weight w{trans_b, K, N, false, std::vector<bf16_t>(size_t(K) * N)};
+    const int rows = trans_b ? N : K, cols = trans_b ? K : N;
+    for (int r = 0; r < rows; ++r) to_bf16(B + int64_t(r) * ldb, w.data.data() + size_t(r) * cols, size_t(cols));
+    return w;
+}
 std::string onednn_kernel_name(bool) { return "none"; }
 std::string onednn_version() { return "none"; }
 

@@ -119,22 +119,22 @@ mdmp_model load_model(std::span<const uint8_t> bytes, const std::string & name) 
     return load_model_from(std::make_shared<safetensors_file>(bytes, name));
 }
 
-const bf16_t * bf16_weights::get(const std::string & name, std::span<const float> w) {
+const bf16_weight * bf16_weights::get(const std::string & name, std::span<const float> w, bool trans_b, int K, int N) {
+    if (w.size() != size_t(K) * size_t(N)) fail("bf16 weights: %s has %zu values, not %d x %d", name.c_str(), w.size(), K, N);
     std::lock_guard lock(mu_);
     auto it = by_name_.find(name);
     if (it == by_name_.end()) {
-        it = by_name_.emplace(name, std::vector<bf16_t>(w.size())).first;
-        to_bf16(w.data(), it->second.data(), w.size());
-    } else if (it->second.size() != w.size()) {
-        fail("bf16 weights: %s has %zu values, its copy %zu", name.c_str(), w.size(), it->second.size());
+        it = by_name_.emplace(name, make_bf16_weight(trans_b, K, N, w.data(), trans_b ? K : N)).first;
+    } else if (it->second.trans_b != trans_b || it->second.K != K || it->second.N != N) {
+        fail("bf16 weights: %s was made for %d x %d, asked for %d x %d", name.c_str(), it->second.K, it->second.N, K, N);
     }
-    return it->second.data();
+    return &it->second;
 }
 
 size_t bf16_weights::bytes() const {
     std::lock_guard lock(mu_);
     size_t n = 0;
-    for (const auto & [k, v] : by_name_) n += v.size() * sizeof(bf16_t);
+    for (const auto & [k, v] : by_name_) n += v.data.size() * sizeof(bf16_t);
     return n;
 }
 

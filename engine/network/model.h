@@ -24,16 +24,18 @@ struct mdmp_layer {
     fspan ln2_w, ln2_b;   // norm2.*                 [D]
 };
 
-// bf16 copies of weight matrices by tensor name, made on first use (bf16 GEMMs) and shared by every
-// copy of the model and every forward state: the model's own tensors stay read-only views.
+// bf16 copies of weight matrices by tensor name, made on first use (bf16 GEMMs) in the layout the bf16
+// product reads (gemm-onednn.h), and shared by every copy of the model and every forward state: the
+// model's own tensors stay read-only views.
 class bf16_weights {
 public:
-    const bf16_t * get(const std::string & name, std::span<const float> w);
+    // The weight `name` (values w, [N, K] with trans_b or [K, N]) made for products of that shape.
+    const bf16_weight * get(const std::string & name, std::span<const float> w, bool trans_b, int K, int N);
     size_t bytes() const;
 
 private:
     mutable std::mutex mu_;
-    std::map<std::string, std::vector<bf16_t>> by_name_;
+    std::map<std::string, bf16_weight> by_name_;
 };
 
 struct mdmp_model {

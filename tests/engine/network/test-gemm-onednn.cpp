@@ -86,14 +86,15 @@ TEST(GemmOnednn, MatchesNaiveOnStridedOperands) {
         EXPECT_EQ(C[size_t(ldc) - 1], C0[size_t(ldc) - 1]) << "wrote into the row padding";
 
         // bf16: the exact product of the rounded inputs (f32 accumulation), each operand from f32 or
-        // pre-converted (A keeping its row stride lda).
+        // pre-converted (A keeping its row stride lda, B packed as a weight from its strided rows).
         const auto refh = naive(tb, M, N, K, rounded(A), lda, rounded(B), ldb, C0, ldc, beta);
-        std::vector<bf16_t> Ah(A.size()), Bh(B.size());
+        std::vector<bf16_t> Ah(A.size());
         to_bf16(A.data(), Ah.data(), A.size());
-        to_bf16(B.data(), Bh.data(), B.size());
+        const bf16_weight Bw = make_bf16_weight(tb, K, N, B.data(), ldb);
+        EXPECT_TRUE(Bw.packed);
         for (int pre = 0; pre < 4; ++pre) {
             std::vector<float> Ch = C0;
-            onednn_gemm_bf16(tb, M, N, K, pre & 2 ? nullptr : A.data(), pre & 2 ? Ah.data() : nullptr, lda, B.data(), pre & 1 ? Bh.data() : nullptr, ldb,
+            onednn_gemm_bf16(tb, M, N, K, pre & 2 ? nullptr : A.data(), pre & 2 ? Ah.data() : nullptr, lda, B.data(), pre & 1 ? &Bw : nullptr, ldb,
                              Ch.data(), ldc, beta);
             double eh = 0, e32 = 0;
             for (int i = 0; i < M; ++i)
@@ -106,5 +107,8 @@ TEST(GemmOnednn, MatchesNaiveOnStridedOperands) {
                 EXPECT_GT(e32, 1e-4) << "bf16 result equals fp32: inputs were not rounded";
             }
         }
+        // A weight used with another shape is refused, not misread.
+        std::vector<float> Cx = C0;
+        expect_error([&] { onednn_gemm_bf16(!tb, M, N, K, A.data(), nullptr, lda, B.data(), &Bw, ldb, Cx.data(), ldc, beta); }, {"bf16 weight made for"});
     }
 }
