@@ -209,12 +209,32 @@ struct bf16_op {
 inline __m512i bf16x32(__m512 lo, __m512 hi) { return __m512i(_mm512_cvtne2ps_pbh(hi, lo)); }
 inline __m512i bf16x32(const float * x) { return bf16x32(_mm512_loadu_ps(x), _mm512_loadu_ps(x + 16)); }
 
+// exp(y) for y ≤ 0 (finite) to 6e-6 relative: 2^n · 2^f with y·log2(e) = n + f, |f| ≤ 1/2, 2^f by its
+// degree-5 Taylor polynomial, 2^n by vscalefps (0 below the smallest float). Half the work of Eigen's
+// pexp, and the probabilities it feeds are rounded to bf16 (4e-3) anyway.
+inline __m512 exp_nonpositive(__m512 y) {
+    const __m512 t = _mm512_mul_ps(y, _mm512_set1_ps(1.44269504f));
+    const __m512 n = _mm512_roundscale_ps(t, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    const __m512 f = _mm512_sub_ps(t, n);
+    __m512 p = _mm512_set1_ps(1.3333558e-3f);
+    p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(9.6181291e-3f));
+    p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(5.5504109e-2f));
+    p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(2.4022651e-1f));
+    p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(6.9314718e-1f));
+    p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(1.0f));
+    return _mm512_scalef_ps(p, n);
+}
+
+inline __m512 unnormalised_probs_bf16(const float * x, int j, int S, __m512 m, __m512 scale) {
+    return _mm512_maskz_mov_ps(tail_mask(S - j), exp_nonpositive(_mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(x + j), m), scale)));
+}
+
 // The softmax of score row x as bf16 pairs p[0, Sp/2); returns 1/Σe (Sp a multiple of 32).
 float softmax_row_bf16(const float * x, int S, int Sp, float scale, u32 * p) {
     const __m512 m = _mm512_set1_ps(row_max(x, S)), s = _mm512_set1_ps(scale);
     __m512 sum = _mm512_setzero_ps();
     for (int j = 0; j < Sp; j += 32) {
-        const __m512 e0 = unnormalised_probs(x, j, S, m, s), e1 = unnormalised_probs(x, j + 16, S, m, s);
+        const __m512 e0 = unnormalised_probs_bf16(x, j, S, m, s), e1 = unnormalised_probs_bf16(x, j + 16, S, m, s);
         _mm512_storeu_si512(p + j / 2, bf16x32(e0, e1));
         sum = _mm512_add_ps(sum, _mm512_add_ps(e0, e1));
     }
