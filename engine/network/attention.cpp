@@ -320,8 +320,10 @@ void attention_head(const gemm_options & o, int S, int hd, const float * q, cons
 #endif
 }
 
-void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, float * out, int ldo,
-                         float * scratch) {
+namespace {
+
+template <typename Out>
+void head_from_bf16_rows(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, Out * out, int ldo, float * scratch) {
 #if defined(MDMP_ATTN_BF16)
     if (attention_fused(gemm_precision::bf16, hd)) return fused_bf16(S, hd, bf16_rows{q, k, v, ld}, scale, out, ldo, scratch);
 #endif
@@ -329,13 +331,16 @@ void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, cons
     fail("attention: no fused bf16 kernel for head size %d in this build", hd);
 }
 
+} // namespace
+
+void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, float * out, int ldo,
+                         float * scratch) {
+    head_from_bf16_rows(S, hd, q, k, v, ld, scale, out, ldo, scratch);
+}
+
 void attention_head_bf16(int S, int hd, const bf16_t * q, const bf16_t * k, const bf16_t * v, int ld, float scale, bf16_t * out, int ldo,
                          float * scratch) {
-#if defined(MDMP_ATTN_BF16)
-    if (attention_fused(gemm_precision::bf16, hd)) return fused_bf16(S, hd, bf16_rows{q, k, v, ld}, scale, out, ldo, scratch);
-#endif
-    (void) S, (void) q, (void) k, (void) v, (void) ld, (void) scale, (void) out, (void) ldo, (void) scratch;
-    fail("attention: no fused bf16 kernel for head size %d in this build", hd);
+    head_from_bf16_rows(S, hd, q, k, v, ld, scale, out, ldo, scratch);
 }
 
 } // namespace mdmp
