@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/network/kernels.h"
+#include "engine/network/simd-tail.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -46,8 +47,6 @@ void attention_head_unfused(const gemm_options & o, int S, int hd, const float *
 namespace {
 
 constexpr int NV = 4; // 16-float column vectors per block
-
-__mmask16 tail_mask(int n) { return n >= 16 ? __mmask16(0xFFFF) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1); }
 
 // In-register transpose of a 16 × 16 block of 32-bit values: r[i] = row i in, column i out.
 inline void transpose16(__m512 r[16]) {
@@ -160,12 +159,12 @@ void outer_block(int rows, int K, const typename Op::elem * A, int lda, const ty
 // the unfused path, Eigen's), 0 in padded columns; the caller scales the V product by 1/Σe.
 float row_max(const float * x, int S) {
     __m512 mx = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
-    for (int j = 0; j < S; j += 16) mx = _mm512_mask_max_ps(mx, tail_mask(S - j), mx, _mm512_loadu_ps(x + j));
+    for (int j = 0; j < S; j += 16) mx = _mm512_mask_max_ps(mx, tail_mask16(S - j), mx, _mm512_loadu_ps(x + j));
     return _mm512_reduce_max_ps(mx);
 }
 
 inline __m512 unnormalised_probs(const float * x, int j, int S, __m512 m, __m512 scale) {
-    return _mm512_maskz_mov_ps(tail_mask(S - j), Eigen::internal::pexp(_mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(x + j), m), scale)));
+    return _mm512_maskz_mov_ps(tail_mask16(S - j), Eigen::internal::pexp(_mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(x + j), m), scale)));
 }
 
 // In place over x[0, Sp); returns 1/Σe.
@@ -226,7 +225,7 @@ inline __m512 exp_nonpositive(__m512 y) {
 }
 
 inline __m512 unnormalised_probs_bf16(const float * x, int j, int S, __m512 m, __m512 scale) {
-    return _mm512_maskz_mov_ps(tail_mask(S - j), exp_nonpositive(_mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(x + j), m), scale)));
+    return _mm512_maskz_mov_ps(tail_mask16(S - j), exp_nonpositive(_mm512_mul_ps(_mm512_sub_ps(_mm512_loadu_ps(x + j), m), scale)));
 }
 
 // The softmax of score row x as bf16 pairs p[0, Sp/2); returns 1/Σe (Sp a multiple of 32).

@@ -6,7 +6,7 @@
 #include <vector>
 
 #if defined(__AVX512BF16__) && defined(__AVX512BW__)
-#include <immintrin.h>
+#include "engine/network/simd-tail.h"
 #endif
 
 #if MDMP_HAVE_ONEDNN
@@ -24,7 +24,7 @@ void to_bf16(const float * x, bf16_t * y, size_t n) {
 #if defined(__AVX512BF16__) && defined(__AVX512BW__)
     // vcvtneps2bf16: twice the rate of the integer rounding below, which gives the same bits.
     for (; i < n; i += 16) {
-        const __mmask16 m = n - i >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (n - i)) - 1);
+        const __mmask16 m = tail_mask16(int64_t(n - i));
         _mm256_mask_storeu_epi16(y + i, m, __m256i(_mm512_cvtneps_pbh(_mm512_maskz_loadu_ps(m, x + i))));
     }
 #endif

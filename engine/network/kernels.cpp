@@ -6,9 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#endif
+#include "engine/network/simd-tail.h"
 
 namespace mdmp {
 
@@ -24,14 +22,12 @@ void add_bias(float * X, int rows, int cols, int ld, const float * b) {
 
 namespace {
 
-__mmask16 tail16(int n) { return n >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << n) - 1); }
-
 // One row in three passes over registers (Eigen's expression takes six): x + y and its sum, the
 // squared deviations, then the affine normalisation, stored as f32 and, where asked, as bf16.
 void residual_layernorm_row(float * x, const float * y, int D, const float * w, const float * b, float eps, bf16_t * x16) {
     __m512 s = _mm512_setzero_ps();
     for (int j = 0; j < D; j += 16) {
-        const __mmask16 m = tail16(D - j);
+        const __mmask16 m = tail_mask16(D - j);
         const __m512 v = _mm512_add_ps(_mm512_maskz_loadu_ps(m, x + j), _mm512_maskz_loadu_ps(m, y + j));
         _mm512_mask_storeu_ps(x + j, m, v);
         s = _mm512_add_ps(s, v);
@@ -39,13 +35,13 @@ void residual_layernorm_row(float * x, const float * y, int D, const float * w, 
     const __m512 mean = _mm512_set1_ps(_mm512_reduce_add_ps(s) / float(D));
     __m512 q = _mm512_setzero_ps();
     for (int j = 0; j < D; j += 16) {
-        const __mmask16 m = tail16(D - j);
+        const __mmask16 m = tail_mask16(D - j);
         const __m512 d = _mm512_maskz_sub_ps(m, _mm512_maskz_loadu_ps(m, x + j), mean);
         q = _mm512_fmadd_ps(d, d, q);
     }
     const __m512 inv = _mm512_set1_ps(1.0f / std::sqrt(_mm512_reduce_add_ps(q) / float(D) + eps));
     for (int j = 0; j < D; j += 16) {
-        const __mmask16 m = tail16(D - j);
+        const __mmask16 m = tail_mask16(D - j);
         const __m512 d = _mm512_sub_ps(_mm512_maskz_loadu_ps(m, x + j), mean);
         const __m512 o = _mm512_fmadd_ps(_mm512_mul_ps(d, inv), _mm512_maskz_loadu_ps(m, w + j), _mm512_maskz_loadu_ps(m, b + j));
         _mm512_mask_storeu_ps(x + j, m, o);
@@ -88,7 +84,7 @@ void bias_act_to_bf16(const float * X, int rows, int cols, int ld, const float *
     if (act != epilogue::gelu) { // in registers: the add (and max) round as Eigen's, the conversion as to_bf16
         for (int r = 0; r < rows; ++r)
             for (int j = 0; j < cols; j += 16) {
-                const __mmask16 m = cols - j >= 16 ? __mmask16(0xFFFF) : __mmask16((1u << (cols - j)) - 1);
+                const __mmask16 m = tail_mask16(cols - j);
                 __m512 v = _mm512_add_ps(_mm512_maskz_loadu_ps(m, X + size_t(r) * ld + j), _mm512_maskz_loadu_ps(m, b + j));
                 if (act == epilogue::relu) v = _mm512_max_ps(v, _mm512_setzero_ps());
                 _mm256_mask_storeu_epi16(X16 + size_t(r) * cols + j, m, __m256i(_mm512_cvtneps_pbh(v)));
