@@ -78,7 +78,8 @@ private:
     int max_reps_;
     diffusion_schedule sched_;
     forward_state fwd_;
-    std::vector<float> xb_, motion_b_, text_b_, keep_b_, out_;
+    scratch_vec<float> xb_, motion_b_, out_; // batch inputs and output, written before they are read (only the prefix of motion_b_)
+    std::vector<float> text_b_, keep_b_;
     std::vector<int64_t> tb_;
     fvec sd_;                 // per thread: one row of standard deviations (64-byte aligned rows)
     size_t sd_stride_ = 0;

@@ -58,6 +58,8 @@ forward_state::forward_state(const mdmp_model & m, int max_b, thread_pool & p, g
             attn16.resize(B * S * D);
         }
         ff16.resize(B * S * size_t(c.ff_size));
+        stage_stride = stage_bytes / sizeof(float);
+        stage.resize(size_t(p.size()) * stage_stride);
     }
 }
 
@@ -78,12 +80,24 @@ struct stage_clock {
 // C[M, N] = A[M, K] · W[N, K]ᵀ + bias, then the activation, split by rows over the pool. A16: A already
 // rounded to bf16 (bf16 precision), or nullptr; C16: C is also wanted rounded to bf16 (bf16 precision).
 void linear(const gemm_options & o, thread_pool & pool, const float * A, const bf16_t * A16, int M, int K, const float * W, const bf16_weight * W16, int N,
-            const float * bias, float * C, epilogue ep = epilogue::none, bf16_t * C16 = nullptr) {
+            const float * bias, float * C, epilogue ep = epilogue::none, bf16_t * C16 = nullptr, float * stage = nullptr, size_t stage_stride = 0) {
     const int T = (pool.size() > 1 && M >= 64) ? pool.size() : 1;
-    pool.run(T, [&](int task, int) {
+    pool.run(T, [&](int task, int thread) {
         const int b = int((int64_t(M) * task / T) & ~15LL);
         const int e = task + 1 == T ? M : int((int64_t(M) * (task + 1) / T) & ~15LL);
         if (e <= b) return;
+        // Only the bf16 result is wanted: the f32 product goes through the thread's L2-sized stage, a block of
+        // rows at a time, instead of through [M, N] of memory that is written once and read once.
+        const int rows = stage ? int(stage_stride / size_t(N)) & ~15 : 0;
+        if (C16 && rows > 0) {
+            float * sc = stage + size_t(thread) * stage_stride;
+            for (int r = b; r < e; r += rows) {
+                const int n = std::min(rows, e - r);
+                gemm_run(o, true, n, N, K, A + int64_t(r) * K, A16 ? A16 + int64_t(r) * K : nullptr, K, W, W16, K, sc, N);
+                bias_act_to_bf16(sc, n, N, N, bias, ep, C16 + int64_t(r) * N);
+            }
+            return;
+        }
         float * c = C + int64_t(b) * N;
         gemm_run(o, true, e - b, N, K, A + int64_t(b) * K, A16 ? A16 + int64_t(b) * K : nullptr, K, W, W16, K, c, N);
         if (C16) return bias_act_to_bf16(c, e - b, N, N, bias, ep, C16 + int64_t(b) * N);
@@ -198,7 +212,7 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
     for (int l = 0; l < c.num_layers; ++l) {
         const mdmp_layer & L = m.layers[size_t(l)];
         const forward_state::layer_bf16 w16 = bf16 ? st.w16[size_t(l)] : forward_state::layer_bf16{};
-        linear(g, pool, st.h.data(), h16, M, D, L.qkv_w.data(), w16.qkv, 3 * D, L.qkv_b.data(), st.qkv.data(), epilogue::none, qkv16);
+        linear(g, pool, st.h.data(), h16, M, D, L.qkv_w.data(), w16.qkv, 3 * D, L.qkv_b.data(), st.qkv.data(), epilogue::none, qkv16, st.stage.data(), st.stage_stride);
         clk.mark(forward_profile::qkv);
         pool.run(B * H, [&](int task, int thread) {
             const int b = task / H, hh = task % H;
@@ -219,7 +233,7 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
         });
         clk.mark(forward_profile::norm);
         linear(g, pool, st.h.data(), h16, M, D, L.ff1_w.data(), w16.ff1, FF, L.ff1_b.data(), st.ff.data(),
-               c.activation == activation_kind::gelu ? epilogue::gelu : epilogue::relu, ff16);
+               c.activation == activation_kind::gelu ? epilogue::gelu : epilogue::relu, ff16, st.stage.data(), st.stage_stride);
         clk.mark(forward_profile::ff1);
         linear(g, pool, st.ff.data(), ff16, M, FF, L.ff2_w.data(), w16.ff2, D, L.ff2_b.data(), st.tmp.data());
         clk.mark(forward_profile::ff2);

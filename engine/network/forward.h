@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <new>
+#include <utility>
 #include <vector>
 
 namespace mdmp {
@@ -44,6 +45,19 @@ struct aligned64 {
 };
 using fvec = std::vector<float, aligned64<float>>;
 
+// The same storage, but resize() leaves new elements uninitialised: the forward's buffers are written
+// before they are read, and the pages of those a forward never uses (f32 copies the bf16 path skips)
+// are never faulted in. Zeroing 100 MB of new pages costs about 0.2 s on a 2-core VM.
+template <typename T>
+struct scratch64 : aligned64<T> {
+    template <typename U> struct rebind { using other = scratch64<U>; };
+    scratch64() = default;
+    template <typename U> scratch64(const scratch64<U> &) {}
+    template <typename U> void construct(U * p) noexcept { ::new (static_cast<void *>(p)) U; }
+    template <typename U, typename... A> void construct(U * p, A &&... a) { ::new (static_cast<void *>(p)) U(std::forward<A>(a)...); }
+};
+template <typename T> using scratch_vec = std::vector<T, scratch64<T>>;
+
 // Seconds per stage, summed over forwards (benchmarks; forward times stages only when given one).
 struct forward_profile {
     enum stage { embed, input, qkv, attention, out_proj, norm, ff1, ff2, output, n_stages };
@@ -71,26 +85,30 @@ struct forward_state {
     const bf16_weight * input_w16 = nullptr;
     const bf16_weight * output_w16 = nullptr;
 
-    fvec x_in;    // [B, N, F]
-    fvec h;       // [B, S, D]
-    fvec qkv;     // [B, S, 3D]
-    fvec attn;    // [B, S, D]
-    fvec tmp;     // [B, S, D]
-    fvec ff;      // [B, S, ff]
-    fvec scores;  // attention scratch per thread (attention.h), thread k's at k·scores_stride
+    scratch_vec<float> x_in;    // [B, N, F]
+    scratch_vec<float> h;       // [B, S, D]
+    scratch_vec<float> qkv;     // [B, S, 3D]
+    scratch_vec<float> attn;    // [B, S, D]
+    scratch_vec<float> tmp;     // [B, S, D]
+    scratch_vec<float> ff;      // [B, S, ff]
+    scratch_vec<float> scores;  // attention scratch per thread (attention.h), thread k's at k·scores_stride
     size_t scores_stride = 0;
-    fvec support; // [B, S, max(D, Fo)]
-    fvec tok;     // [B, D]
-    fvec tok2;    // [B, D]
+    scratch_vec<float> support; // [B, S, max(D, Fo)]
+    scratch_vec<float> tok;     // [B, D]
+    scratch_vec<float> tok2;    // [B, D]
     // bf16 precision only: h, qkv, the attention output and ff rounded where they are made (the layer
     // norms, the epilogues of the qkv and ff1 products, attention's stores), so the products and attention
     // that read them convert nothing. false:
     // each product converts its own input (tests compare the two).
     bool round_where_made = true;
-    std::vector<bf16_t, aligned64<bf16_t>> h16;   // [B, S, D]
-    std::vector<bf16_t, aligned64<bf16_t>> qkv16; // [B, S, 3D], where attention has a kernel reading it
-    std::vector<bf16_t, aligned64<bf16_t>> attn16; // [B, S, D], that kernel's output
-    std::vector<bf16_t, aligned64<bf16_t>> ff16;  // [B, S, ff]
+    scratch_vec<bf16_t> h16;   // [B, S, D]
+    scratch_vec<bf16_t> qkv16; // [B, S, 3D], where attention has a kernel reading it
+    scratch_vec<bf16_t> attn16; // [B, S, D], that kernel's output
+    scratch_vec<bf16_t> ff16;  // [B, S, ff]
+    // bf16 only: per thread, the f32 block of a product whose result is only wanted in bf16 (qkv, ff1).
+    static constexpr size_t stage_bytes = 384 << 10;
+    scratch_vec<float> stage;
+    size_t stage_stride = 0;
 };
 
 // out: [B, N, Fo]. No allocation unless a trace is requested.
