@@ -2,7 +2,7 @@ add_library(mdmp_engine STATIC
   core/atomic-file.cpp core/error.cpp core/option-table.cpp core/sha256.cpp core/thread-pool.cpp
   formats/npy.cpp formats/npz.cpp formats/safetensors.cpp
   network/attention.cpp network/forward.cpp network/gemm.cpp network/gemm-backend.cpp network/gemm-onednn.cpp network/kernels.cpp network/model-config.cpp network/model.cpp
-  diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
+  diffusion/box-muller.cpp diffusion/noise.cpp diffusion/sampler.cpp diffusion/schedule.cpp
   motion/bvh-export.cpp motion/bvh.cpp motion/humanml-features.cpp motion/humanml.cpp motion/joint-rotations.cpp
   prediction/engine-thread.cpp prediction/metrics.cpp prediction/pipeline.cpp prediction/prediction.cpp prediction/prefix-join.cpp prediction/results.cpp prediction/text-encoder.cpp prediction/uncertainty.cpp
   body/body-pose.cpp body/body-rig.cpp body/bone-map.cpp body/procedural-body.cpp body/rig-loader.cpp body/mesh-export.cpp
@@ -24,7 +24,7 @@ endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # Eigen and intrinsics: GCC 12's AVX-512 headers make _mm512_undefined_ps() from a self-initialised
   # variable, which -W(maybe-)uninitialized reports once inlined (under the sanitizers too).
-  set_source_files_properties(network/kernels.cpp network/attention.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp
+  set_source_files_properties(network/kernels.cpp network/attention.cpp diffusion/box-muller.cpp motion/bvh-export.cpp motion/joint-rotations.cpp body/body-pose.cpp
                               body/mesh-export.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
 endif()
 

@@ -18,6 +18,7 @@ add_executable(mdmp_tests
   engine/network/test-gemm-onednn.cpp
   engine/network/test-kernels.cpp
   engine/network/test-model.cpp
+  engine/diffusion/test-box-muller.cpp
   engine/diffusion/test-fullsize.cpp
   engine/diffusion/test-noise.cpp
   engine/diffusion/test-sampler.cpp

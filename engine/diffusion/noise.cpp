@@ -1,12 +1,14 @@
 #include "engine/diffusion/noise.h"
 
+#include "engine/diffusion/box-muller.h"
+
 #include "engine/core/error.h"
 #include "engine/formats/npy.h"
 #include "engine/formats/safetensors.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <numbers>
 
 namespace mdmp {
 
@@ -78,11 +80,16 @@ void noise_source::fill(int draw, int rep, float * out, int64_t n) const {
     splitmix64(sm);
     sm ^= uint64_t(draw) * 0x8CB92BA72F3D8DD7ull;
     xoshiro256ss g{{splitmix64(sm), splitmix64(sm), splitmix64(sm), splitmix64(sm)}};
-    for (int64_t i = 0; i < n; i += 2) {
-        const double u1 = 1.0 - g.uniform(), u2 = g.uniform();
-        const double r = std::sqrt(-2.0 * std::log(u1)), th = 2.0 * std::numbers::pi * u2;
-        out[i] = float(r * std::cos(th));
-        if (i + 1 < n) out[i + 1] = float(r * std::sin(th));
+    // The stream's uniforms a block at a time (each pair in order: u1, then u2), the transform on the block.
+    constexpr int64_t block = 512;
+    double u1[block], u2[block];
+    for (int64_t i = 0; i < n; i += 2 * block) {
+        const int64_t m = std::min(n - i, 2 * block), pairs = (m + 1) / 2;
+        for (int64_t k = 0; k < pairs; ++k) {
+            u1[k] = 1.0 - g.uniform();
+            u2[k] = g.uniform();
+        }
+        box_muller(u1, u2, out + i, m);
     }
 }
 

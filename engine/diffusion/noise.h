@@ -2,7 +2,8 @@
 //
 // Seeded: each (repetition, draw) has its own stream, so repetition r's noise does not depend on how
 // many repetitions run beside it. Stream = xoshiro256** seeded by splitmix64 over (seed, rep, draw);
-// normals by Box–Muller in double precision (u1 in (0, 1], u2 in [0, 1), 53-bit uniforms), cast to float.
+// normals by Box–Muller in double precision (u1 in (0, 1], u2 in [0, 1), 53-bit uniforms), cast to float
+// (box-muller.h: vectorised, the same bits as the scalar expression).
 // Draw 0 is x_T, draw k (1 ≤ k ≤ T) is the noise of the k-th denoising step (t = T − k).
 //
 // Injected: float32 [T+1, R, N, F] in the same draw order (see docs/sampling.md).
