@@ -1,6 +1,8 @@
 #include "engine/network/forward.h"
 #include "tests/test-util.h"
 
+#include <cstring>
+
 using namespace mdmp;
 using namespace mdmp::test;
 
@@ -111,6 +113,29 @@ TEST(Forward, Bf16StaysNearTheReference) {
     forward_state st2(m, 1, pool, {gemm_backend::onednn, gemm_precision::bf16});
     EXPECT_EQ(m.bf16->bytes(), bytes);
     EXPECT_EQ(st2.w16[0].qkv, st.w16[0].qkv);
+}
+
+// qkv and ff1 go through a per-thread stage a block of rows at a time when only their bf16 result is
+// wanted: the same bits as the whole product written out at once, with blocks of 16 rows (several per
+// thread, and a short last one).
+TEST(Forward, Bf16StagedProductsGiveTheSameBitsAsWhole) {
+    if (!onednn_available()) GTEST_SKIP() << "built without oneDNN";
+    mdmp_model m = load_model(fixture("tiny_lv.model.safetensors"));
+    golden_forward gf("tiny_lv");
+    thread_pool pool(2);
+    forward_state staged(m, gf.B, pool, {gemm_backend::onednn, gemm_precision::bf16});
+    forward_state whole(m, gf.B, pool, {gemm_backend::onednn, gemm_precision::bf16});
+    const auto & c = m.config;
+    ASSERT_FALSE(staged.stage.empty());
+    staged.stage_stride = size_t(16) * size_t(std::max(3 * c.latent_dim, c.ff_size));
+    ASSERT_LT(16, gf.B * c.seq_len() / 2) << "the fixture is too small for several blocks per thread";
+    whole.stage.clear();
+    whole.stage_stride = 0;
+    const size_t n = size_t(gf.B) * c.n_frames * c.out_feats();
+    std::vector<float> a(n), b(n);
+    forward(staged, gf.inputs(m), a.data());
+    forward(whole, gf.inputs(m), b.data());
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), n * sizeof(float)));
 }
 
 // With bf16 the layer norms and ff1's epilogue round h and ff where they are made; the products then
