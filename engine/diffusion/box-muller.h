@@ -3,7 +3,7 @@
 // With AVX-512 eight pairs run at once through log and sincos polynomials (fdlibm's, good to a few ulp of
 // double). The result is rounded to float only where it could not round differently from the library's
 // double: a value within 2^-40 (relative) of a float rounding boundary, and zero, go through the scalar
-// expression instead (about 3 in 100,000 pairs). So the stream does not depend on the build or the CPU.
+// expression instead (about 5 in 100,000 pairs). So the stream does not depend on the build or the CPU.
 #pragma once
 #include <cstdint>
 
