@@ -14,8 +14,7 @@ sampler::sampler(const mdmp_model & model, thread_pool & pool, int max_reps, gem
       fwd_(model, (model.config.text_cond && !model.config.text_always_masked ? 2 : 1) * max_reps, pool, gemm) {
     const model_config & c = model.config;
     const size_t B = size_t(fwd_.max_batch), NF = size_t(c.n_frames) * c.n_feats;
-    xb_.resize(B * NF);
-    motion_b_.resize(B * NF);
+    motion_b_.resize(size_t(max_reps) * NF);
     text_b_.resize(B * size_t(std::max(c.text_embed_dim, 1)));
     keep_b_.resize(B);
     out_.resize(B * size_t(c.n_frames) * c.out_feats());
@@ -45,13 +44,12 @@ void sampler::step(int t, int R, const float * x_t, const float * motion, bool m
     if (R < 1 || R > max_reps_) fail("sampler: %d repetitions outside [1, %d]", R, max_reps_);
     if (t < 0 || t >= sched_.steps) fail("sampler: timestep %d outside [0, %d)", t, sched_.steps);
 
+    // Both passes see the same x_t and motion (forward_inputs::distinct): the network reads them once.
+    for (int r = 0; r < R; ++r) // only the prefix frames of the observed motion reach the network (forward.h)
+        if (motion)
+            std::memcpy(motion_b_.data() + size_t(r) * NF, motion + (motion_per_rep ? size_t(r) * NF : 0), size_t(std::clamp(prefix, 0, N)) * F * sizeof(float));
     for (int p = 0; p < P; ++p) {
-        std::memcpy(xb_.data() + size_t(p) * R * NF, x_t, size_t(R) * NF * sizeof(float));
         for (int r = 0; r < R; ++r) {
-            // Only the prefix frames of the observed motion reach the network (forward.h).
-            if (motion)
-                std::memcpy(motion_b_.data() + (size_t(p) * R + r) * NF, motion + (motion_per_rep ? size_t(r) * NF : 0),
-                            size_t(std::clamp(prefix, 0, N)) * F * sizeof(float));
             keep_b_[size_t(p * R + r)] = p == 0 && text_embed ? 1.0f : 0.0f;
             if (c.text_cond) {
                 float * row = text_b_.data() + size_t(p * R + r) * c.text_embed_dim;
@@ -63,7 +61,8 @@ void sampler::step(int t, int R, const float * x_t, const float * motion, bool m
     std::fill(tb_.begin(), tb_.begin() + B, int64_t(t));
     forward_inputs in;
     in.batch = B;
-    in.x = xb_.data();
+    in.x = x_t;
+    in.distinct = R;
     in.t = tb_.data();
     in.motion = motion ? motion_b_.data() : nullptr;
     in.prefix_frames = motion ? prefix : 0;

@@ -78,7 +78,7 @@ private:
     int max_reps_;
     diffusion_schedule sched_;
     forward_state fwd_;
-    scratch_vec<float> xb_, motion_b_, out_; // batch inputs and output, written before they are read (only the prefix of motion_b_)
+    scratch_vec<float> motion_b_, out_; // observed motion per repetition (only its prefix is written) and the batch output
     std::vector<float> text_b_, keep_b_;
     std::vector<int64_t> tb_;
     fvec sd_;                 // per thread: one row of standard deviations (64-byte aligned rows)

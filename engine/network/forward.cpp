@@ -132,6 +132,8 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
     const int B = in.batch, N = c.n_frames, F = c.n_feats, D = c.latent_dim, S = c.seq_len(), H = c.num_heads, hd = c.head_dim();
     const int Fo = c.out_feats(), FF = c.ff_size;
     if (B < 1 || B > st.max_batch) fail("forward: batch %d outside [1, %d] of this state", B, st.max_batch);
+    const int Bx = in.distinct > 0 ? in.distinct : B; // samples with their own x and motion
+    if (Bx > B || B % Bx != 0) fail("forward: %d distinct inputs do not divide the batch of %d", Bx, B);
     const float * pe = m.pe.data(); // row r = pe[r, 0, :]
     const gemm_options & g = st.gemm, & g32 = st.gemm_fp32;
     const bool bf16 = g.precision == gemm_precision::bf16;
@@ -140,7 +142,7 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
 
     // 1. Prefix injection into the model input (every step; the output's prefix is not pasted).
     const size_t motion_len = size_t(N) * F;
-    for (int b = 0; b < B; ++b) {
+    for (int b = 0; b < Bx; ++b) {
         float * dst = st.x_in.data() + b * motion_len;
         std::memcpy(dst, in.x + b * motion_len, motion_len * sizeof(float));
         if (in.motion && in.prefix_frames > 0)
@@ -175,22 +177,22 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
 
     clk.mark(forward_profile::embed);
 
-    // 3. Input process into rows 1..N of each sample, then + pe[1..N].
+    // 3. Input process into rows 1..N of each distinct sample, + pe[1..N], copied to the samples that repeat it.
     if (c.use_gcn) {
-        gemm_run(g, pool, false, B * N, D, F, st.x_in.data(), nullptr, F, m.input_w.data(), st.input_w16, D, st.support.data(), D);
-        mix_frames(g, pool, B, N, D, m.input_att.data(), st.support.data(), int64_t(N) * D, D, st.h.data() + D, int64_t(S) * D, D, m.input_b.data());
+        gemm_run(g, pool, false, Bx * N, D, F, st.x_in.data(), nullptr, F, m.input_w.data(), st.input_w16, D, st.support.data(), D);
+        mix_frames(g, pool, Bx, N, D, m.input_att.data(), st.support.data(), int64_t(N) * D, D, st.h.data() + D, int64_t(S) * D, D, m.input_b.data());
     } else {
-        for (int b = 0; b < B; ++b)
+        for (int b = 0; b < Bx; ++b)
             linear(g, pool, st.x_in.data() + size_t(b) * motion_len, nullptr, N, F, m.input_w.data(), st.input_w16, D, m.input_b.data(),
                    st.h.data() + (size_t(b) * S + 1) * D);
     }
     if (trace) {
         trace->input.assign(size_t(B) * N * D, 0.0f);
         for (int b = 0; b < B; ++b)
-            std::memcpy(trace->input.data() + size_t(b) * N * D, st.h.data() + (size_t(b) * S + 1) * D, size_t(N) * D * sizeof(float));
+            std::memcpy(trace->input.data() + size_t(b) * N * D, st.h.data() + (size_t(b % Bx) * S + 1) * D, size_t(N) * D * sizeof(float));
         trace->layers.clear();
     }
-    pool.parallel_for(int64_t(B) * N, 64, [&](int64_t r0, int64_t r1, int) {
+    pool.parallel_for(int64_t(Bx) * N, 64, [&](int64_t r0, int64_t r1, int) {
         for (int64_t r = r0; r < r1; ++r) {
             const int64_t b = r / N, f = r % N;
             float * row = st.h.data() + (b * S + 1 + f) * D;
@@ -198,6 +200,8 @@ void forward(forward_state & st, const forward_inputs & in, float * out, forward
             for (int j = 0; j < D; ++j) row[j] += p[j];
         }
     });
+    for (int b = Bx; b < B; ++b)
+        std::memcpy(st.h.data() + (size_t(b) * S + 1) * D, st.h.data() + (size_t(b % Bx) * S + 1) * D, size_t(N) * D * sizeof(float));
     const int M = B * S;
     bf16_t * h16 = bf16 && st.round_where_made ? st.h16.data() : nullptr;
     bf16_t * ff16 = bf16 && st.round_where_made ? st.ff16.data() : nullptr;

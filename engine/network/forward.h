@@ -21,6 +21,9 @@ struct forward_inputs {
     int prefix_frames = 0;
     const float * text_embed = nullptr; // [B, E]; nullptr = all masked. Ignored with text_always_masked
     const float * text_keep = nullptr;  // [B] 1 = use text, 0 = masked; nullptr = all used
+    // 0: x and motion hold B samples. D > 0 (D divides B): they hold D samples, and sample b uses sample
+    // b mod D's (classifier-free guidance: both passes see the same motion), so the input process runs on D.
+    int distinct = 0;
 };
 
 // Optional copies of intermediate activations (tests and teaching; allocates).

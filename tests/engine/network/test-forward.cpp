@@ -1,6 +1,7 @@
 #include "engine/network/forward.h"
 #include "tests/test-util.h"
 
+#include <algorithm>
 #include <cstring>
 
 using namespace mdmp;
@@ -113,6 +114,51 @@ TEST(Forward, Bf16StaysNearTheReference) {
     forward_state st2(m, 1, pool, {gemm_backend::onednn, gemm_precision::bf16});
     EXPECT_EQ(m.bf16->bytes(), bytes);
     EXPECT_EQ(st2.w16[0].qkv, st.w16[0].qkv);
+}
+
+// Guidance's two passes share x and motion: with forward_inputs::distinct the input process runs once
+// for both, and every output, and the traced input process, is the same bits as with the inputs repeated.
+TEST(Forward, DistinctInputsGiveTheSameBitsAsRepeatedOnes) {
+    mdmp_model m = load_model(fixture("tiny_lv.model.safetensors"));
+    golden_forward gf("tiny_lv");
+    const auto & c = m.config;
+    const int D = std::max(1, gf.B / 2), B = 2 * D;
+    const size_t NF = size_t(c.n_frames) * c.n_feats;
+    forward_inputs in = gf.inputs(m);
+    std::vector<float> x(in.x, in.x + D * NF), motion(in.motion, in.motion + D * NF);
+    std::vector<float> x2 = x, motion2 = motion;
+    x2.insert(x2.end(), x.begin(), x.end());
+    motion2.insert(motion2.end(), motion.begin(), motion.end());
+    std::vector<int64_t> t(static_cast<size_t>(B));
+    std::vector<float> keep(static_cast<size_t>(B)), text;
+    for (int b = 0; b < B; ++b) t[size_t(b)] = (gf.t[size_t(b % gf.B)] + b) % c.diffusion_steps; // every sample its own step
+    for (int b = 0; b < B; ++b) keep[size_t(b)] = b < D ? 1.0f : 0.0f;   // the conditional pass, then the unconditional
+    if (in.text_embed)
+        for (int b = 0; b < B; ++b) text.insert(text.end(), in.text_embed + size_t(b % gf.B) * c.text_embed_dim, in.text_embed + size_t(b % gf.B + 1) * c.text_embed_dim);
+    for (int threads : {1, 2}) {
+        thread_pool pool(threads);
+        forward_state st(m, B, pool);
+        forward_inputs a = in;
+        a.batch = B;
+        a.t = t.data();
+        a.text_keep = keep.data();
+        a.text_embed = in.text_embed ? text.data() : nullptr;
+        a.x = x2.data();
+        a.motion = motion2.data();
+        forward_inputs b = a;
+        b.x = x.data();
+        b.motion = motion.data();
+        b.distinct = D;
+        const size_t n = size_t(B) * c.n_frames * c.out_feats();
+        std::vector<float> oa(n), ob(n);
+        forward_trace ta, tb;
+        forward(st, a, oa.data(), &ta);
+        forward(st, b, ob.data(), &tb);
+        EXPECT_EQ(0, std::memcmp(oa.data(), ob.data(), n * sizeof(float))) << threads << " threads";
+        EXPECT_EQ(ta.input, tb.input);
+        b.distinct = 3 * D; // more distinct inputs than samples, or not a divisor: a one-line error
+        expect_error([&] { forward(st, b, ob.data()); }, {"forward", "distinct"});
+    }
 }
 
 // qkv and ff1 go through a per-thread stage a block of rows at a time when only their bf16 result is
