@@ -104,6 +104,9 @@ bool asks_for_help(int argc, char ** argv) {
 } // namespace
 
 int main(int argc, char ** argv) {
+    // The engine runs OpenBLAS in its own threads; the worker OpenBLAS started at load would otherwise spin
+    // on a core while the command starts up.
+    blas_use_caller_threads();
     if (argc < 2) {
         print_commands(stderr);
         return exit_usage;

@@ -3,11 +3,17 @@
 #include <cblas.h>
 #include <mutex>
 
+// OpenBLAS's pthread server; absent from its OpenMP and serial builds, hence weak.
+extern "C" int blas_thread_shutdown_(void) __attribute__((weak));
+
 namespace mdmp {
 
 void blas_use_caller_threads() {
     static std::once_flag once;
-    std::call_once(once, [] { openblas_set_num_threads(1); });
+    std::call_once(once, [] {
+        openblas_set_num_threads(1);
+        if (blas_thread_shutdown_) blas_thread_shutdown_();
+    });
 }
 
 const char * blas_core_name() { return openblas_get_corename(); }

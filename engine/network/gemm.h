@@ -5,7 +5,9 @@
 
 namespace mdmp {
 
-// Forces OpenBLAS to run in the calling thread; called once by the engine before any GEMM.
+// Forces OpenBLAS to run in the calling thread and stops the worker threads it started when it was loaded
+// (they spin on a core for about 0.1 s first); called once by the engine before any GEMM, and by the CLI
+// at start. A later multi-threaded OpenBLAS call starts its workers again.
 void blas_use_caller_threads();
 const char * blas_core_name();
 
