@@ -41,6 +41,7 @@ add_library(mdmp_render STATIC
   png-encoder.cpp
   png-reader.cpp
   video-encoder.cpp
+  mp4-muxer.cpp
   yuv-convert.cpp
   plot.cpp
   build-scene.cpp
@@ -67,19 +68,18 @@ if(MDMP_LIBDEFLATE_INCLUDE AND MDMP_LIBDEFLATE_LIBRARY)
 else()
   message(STATUS "libdeflate not found: PNG frames use libpng's zlib encoder (slower, larger)")
 endif()
-# MP4s are encoded with FFmpeg's libraries directly when they are there (libavcodec-dev, libavformat-dev,
-# which libopencv-dev pulls in): x264's preset is then ours; else through OpenCV's writer. The RGBA to YUV
-# conversion is render/yuv-convert.cpp's.
-find_package(PkgConfig QUIET)
-if(PkgConfig_FOUND)
-  pkg_check_modules(MDMP_LIBAV IMPORTED_TARGET libavcodec libavformat libavutil)
-endif()
-if(MDMP_LIBAV_FOUND)
-  target_link_libraries(mdmp_render PRIVATE PkgConfig::MDMP_LIBAV)
-  target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBAV)
+# MP4s are encoded with libx264 directly when it is there (libx264-dev) and muxed by render/mp4-muxer.cpp:
+# x264's preset is then ours, and `mdmp` does not load FFmpeg's libraries, whose ~130 shared libraries took
+# 50 ms at every start. Else through OpenCV's writer. The RGBA to YUV conversion is render/yuv-convert.cpp's.
+find_path(MDMP_X264_INCLUDE x264.h)
+find_library(MDMP_X264_LIBRARY x264)
+if(MDMP_X264_INCLUDE AND MDMP_X264_LIBRARY)
+  target_include_directories(mdmp_render PRIVATE ${MDMP_X264_INCLUDE})
+  target_link_libraries(mdmp_render PRIVATE ${MDMP_X264_LIBRARY})
+  target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_X264)
 else()
   target_link_libraries(mdmp_render PRIVATE opencv_videoio)
-  message(STATUS "FFmpeg's libavcodec/libavformat not found: MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
+  message(STATUS "libx264 not found (libx264-dev): MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
 endif()
 target_compile_definitions(mdmp_render PRIVATE MDMP_DEFAULT_FONT="/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf")
 

@@ -6,14 +6,14 @@
 #include <cstring>
 #include <vector>
 
-#ifdef MDMP_HAVE_LIBAV
-extern "C" {
-#include <libavcodec/avcodec.h>
-#include <libavformat/avformat.h>
-#include <libavutil/error.h>
-#include <libavutil/opt.h>
-}
+#ifdef MDMP_HAVE_X264
+#include "render/mp4-muxer.h"
 #include "render/yuv-convert.h"
+#include <cstdarg>
+#include <cstdio>
+extern "C" {
+#include <x264.h>
+}
 #else
 #include <opencv2/core.hpp>
 #include <opencv2/core/utils/logger.hpp>
@@ -41,134 +41,101 @@ std::span<const uint8_t> padded_to_even(std::span<const uint8_t> rgba, int w, in
 
 } // namespace
 
-#ifdef MDMP_HAVE_LIBAV
+#ifdef MDMP_HAVE_X264
 
 namespace {
 
-std::string av_message(int err) {
-    char buf[AV_ERROR_MAX_STRING_SIZE] = {};
-    av_strerror(err, buf, sizeof buf);
-    return buf;
+// x264's messages at error level, kept for the exception rather than printed.
+void keep_x264_log(void * to, int level, const char * fmt, va_list args) {
+    if (level > X264_LOG_ERROR) return;
+    char line[512];
+    std::vsnprintf(line, sizeof line, fmt, args);
+    std::string & s = *static_cast<std::string *>(to);
+    if (s.empty()) s = line;
+    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
 }
 
 } // namespace
 
 struct video_encoder::impl {
-    std::string shown;
+    std::string shown, log;
     int width = 0, height = 0, W = 0, H = 0;
-    AVFormatContext * fmt = nullptr;
-    AVCodecContext * enc = nullptr;
-    AVStream * stream = nullptr;
-    AVFrame * frame = nullptr;
-    AVPacket * packet = nullptr;
+    x264_t * enc = nullptr;
+    x264_picture_t in{}, out{};
+    bool have_picture = false, finished = false;
+    std::unique_ptr<mp4_muxer> mux;
     int64_t next_pts = 0;
-    bool header_written = false, finished = false;
-    std::string codec, backend, preset;
+    std::string codec = "avc1", backend;
     std::vector<uint8_t> scratch;
 
     ~impl() {
-        av_packet_free(&packet);
-        av_frame_free(&frame);
-        avcodec_free_context(&enc);
-        if (fmt) {
-            if (fmt->pb) avio_closep(&fmt->pb);
-            avformat_free_context(fmt);
-        }
+        if (enc) x264_encoder_close(enc);
+        if (have_picture) x264_picture_clean(&in);
     }
 
-    // Tries H.264 (libx264), then MPEG-4 part 2; false when neither opens.
-    bool open_codec(float fps) {
-        struct candidate { const char * encoder; AVCodecID id; const char * fourcc; };
-        for (const candidate & c : {candidate{"libx264", AV_CODEC_ID_H264, "avc1"}, candidate{"mpeg4", AV_CODEC_ID_MPEG4, "mp4v"}}) {
-            const AVCodec * codec_ptr = avcodec_find_encoder_by_name(c.encoder);
-            if (!codec_ptr) continue;
-            avcodec_free_context(&enc);
-            enc = avcodec_alloc_context3(codec_ptr);
-            if (!enc) fail("%s: out of memory for the video encoder", shown.c_str());
-            enc->width = W, enc->height = H;
-            enc->pix_fmt = AV_PIX_FMT_YUV420P;
-            enc->time_base = av_d2q(1.0 / double(fps), 1000000);
-            enc->framerate = av_d2q(double(fps), 1000000);
-            enc->gop_size = 12; // OpenCV's writer's choice: seeking lands within 0.6 s at 20 fps
-            if (fmt->oformat->flags & AVFMT_GLOBALHEADER) enc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
-            if (c.id == AV_CODEC_ID_H264) {
-                if (av_opt_set(enc->priv_data, "preset", preset.c_str(), 0) < 0) fail("%s: x264 has no preset '%s'", shown.c_str(), preset.c_str());
-                enc->thread_count = 0; // x264's own choice (frame threads + lookahead); it overlaps the rendering
-            } else {
-                enc->bit_rate = int64_t(W) * H * 4; // MPEG-4 part 2 has no constant-quality default worth having
-            }
-            if (avcodec_open2(enc, codec_ptr, nullptr) == 0) {
-                codec = c.fourcc;
-                backend = c.id == AV_CODEC_ID_H264 ? "libavcodec (libx264, preset " + preset + ")" : "libavcodec (mpeg4)";
-                return true;
-            }
+    void open(const std::string & path, float fps, const std::string & preset) {
+        x264_param_t p;
+        if (x264_param_default_preset(&p, preset.c_str(), nullptr) < 0) fail("%s: x264 has no preset '%s'", shown.c_str(), preset.c_str());
+        p.pf_log = keep_x264_log;
+        p.p_log_private = &log;
+        p.i_log_level = X264_LOG_ERROR;
+        p.i_width = W, p.i_height = H;
+        p.i_csp = X264_CSP_I420;
+        p.i_threads = X264_THREADS_AUTO; // frame threads + lookahead; they overlap the rendering
+        p.b_vfr_input = 0;
+        p.i_fps_num = mp4_muxer::timescale_of(fps), p.i_fps_den = mp4_muxer::frame_ticks;
+        p.i_timebase_num = p.i_fps_den, p.i_timebase_den = p.i_fps_num; // pts in frames
+        p.i_keyint_max = 12; // seeking lands within 0.6 s at 20 fps
+        p.b_annexb = 0;      // 4-byte NAL lengths, as MP4 stores them
+        p.b_repeat_headers = 0; // SPS and PPS go into the sample description
+        enc = x264_encoder_open(&p);
+        if (!enc) fail("%s: x264 cannot encode %dx%d at preset '%s'%s%s", shown.c_str(), W, H, preset.c_str(), log.empty() ? "" : ": ", log.c_str());
+        if (x264_picture_alloc(&in, X264_CSP_I420, W, H) < 0) fail("%s: out of memory for a %dx%d video frame", shown.c_str(), W, H);
+        have_picture = true;
+        x264_nal_t * nal = nullptr;
+        int n = 0;
+        if (x264_encoder_headers(enc, &nal, &n) < 0) fail("%s: x264 gave no stream headers", shown.c_str());
+        std::span<const uint8_t> sps, pps;
+        for (int i = 0; i < n; ++i) {
+            const std::span<const uint8_t> body(nal[i].p_payload + 4, size_t(nal[i].i_payload - 4)); // after the length
+            if (nal[i].i_type == NAL_SPS) sps = body;
+            if (nal[i].i_type == NAL_PPS) pps = body;
         }
-        return false;
+        mux = std::make_unique<mp4_muxer>(path, shown, W, H, fps, sps, pps);
+        backend = "libx264 (preset " + preset + "), MP4 by mdmp";
     }
 
-    void open(const std::string & path, float fps) {
-        if (avformat_alloc_output_context2(&fmt, nullptr, "mp4", path.c_str()) < 0 || !fmt) fail("%s: cannot create an MP4 container", shown.c_str());
-        if (!open_codec(fps))
-            fail("%s: no video encoder could be opened (tried H.264 'libx264' and MPEG-4 'mpeg4' in FFmpeg's libavcodec)", shown.c_str());
-        stream = avformat_new_stream(fmt, nullptr);
-        if (!stream) fail("%s: cannot add a video stream", shown.c_str());
-        stream->time_base = enc->time_base;
-        if (avcodec_parameters_from_context(stream->codecpar, enc) < 0) fail("%s: cannot set the stream's parameters", shown.c_str());
-        if (const int e = avio_open(&fmt->pb, path.c_str(), AVIO_FLAG_WRITE); e < 0)
-            fail("%s: cannot open for writing: %s", shown.c_str(), av_message(e).c_str());
-        AVDictionary * opts = nullptr;
-        av_dict_set(&opts, "fflags", "+bitexact", 0); // no encoder version strings: the same frames give the same bytes
-        const int e = avformat_write_header(fmt, &opts);
-        av_dict_free(&opts);
-        if (e < 0) fail("%s: cannot write the MP4 header: %s", shown.c_str(), av_message(e).c_str());
-        header_written = true;
-        frame = av_frame_alloc();
-        packet = av_packet_alloc();
-        if (!frame || !packet) fail("%s: out of memory for the video frames", shown.c_str());
-        frame->format = AV_PIX_FMT_YUV420P, frame->width = W, frame->height = H;
-        if (av_frame_get_buffer(frame, 0) < 0) fail("%s: out of memory for a %dx%d video frame", shown.c_str(), W, H);
-    }
-
-    // Sends a frame (or the end, nullptr) and writes every packet the encoder has ready.
-    void send(const AVFrame * f) {
-        if (const int e = avcodec_send_frame(enc, f); e < 0) fail("%s: encoding failed: %s", shown.c_str(), av_message(e).c_str());
-        for (;;) {
-            const int e = avcodec_receive_packet(enc, packet);
-            if (e == AVERROR(EAGAIN) || e == AVERROR_EOF) return;
-            if (e < 0) fail("%s: encoding failed: %s", shown.c_str(), av_message(e).c_str());
-            if (packet->duration <= 0) packet->duration = 1; // one frame: the last sample needs it, or readers drop it
-            av_packet_rescale_ts(packet, enc->time_base, stream->time_base);
-            packet->stream_index = stream->index;
-            const int w = av_interleaved_write_frame(fmt, packet);
-            if (w < 0) fail("%s: cannot write: %s", shown.c_str(), av_message(w).c_str());
-        }
+    // Hands a picture (or, with nullptr, a request for a delayed frame) to x264; a frame out goes to the file.
+    void send(x264_picture_t * pic) {
+        x264_nal_t * nal = nullptr;
+        int n = 0;
+        const int bytes = x264_encoder_encode(enc, &nal, &n, pic, &out);
+        if (bytes < 0) fail("%s: encoding failed%s%s", shown.c_str(), log.empty() ? "" : ": ", log.c_str());
+        // x264 keeps a frame's NALs next to each other: one MP4 sample.
+        if (bytes > 0) mux->add({nal[0].p_payload, size_t(bytes)}, out.i_pts, out.b_keyframe != 0);
     }
 
     void encode(std::span<const uint8_t> rgba) {
         const std::span<const uint8_t> even = padded_to_even(rgba, width, height, scratch);
-        if (av_frame_make_writable(frame) < 0) fail("%s: out of memory for a video frame", shown.c_str());
-        rgba_to_yuv420(even, W, H, {frame->data[0], frame->linesize[0], frame->data[1], frame->linesize[1], frame->data[2], frame->linesize[2]});
-        frame->pts = next_pts++;
-        send(frame);
+        rgba_to_yuv420(even, W, H, {in.img.plane[0], in.img.i_stride[0], in.img.plane[1], in.img.i_stride[1], in.img.plane[2], in.img.i_stride[2]});
+        in.i_pts = next_pts++;
+        send(&in);
     }
 
     void finish() {
         if (finished) return;
         finished = true;
-        send(nullptr);
-        if (const int e = av_write_trailer(fmt); e < 0) fail("%s: cannot finish the MP4: %s", shown.c_str(), av_message(e).c_str());
-        if (const int e = avio_closep(&fmt->pb); e < 0) fail("%s: cannot close: %s", shown.c_str(), av_message(e).c_str());
+        while (x264_encoder_delayed_frames(enc) > 0) send(nullptr);
+        mux->finish();
     }
 };
 
 video_encoder::video_encoder(const std::string & path, const std::string & shown_path, int width, int height, float fps, const std::string & preset)
     : p_(std::make_unique<impl>()) {
-    av_log_set_level(AV_LOG_ERROR);
     p_->shown = shown_path;
-    p_->preset = preset;
     p_->width = width, p_->height = height;
     p_->W = width + (width & 1), p_->H = height + (height & 1);
-    p_->open(path, fps);
+    p_->open(path, fps, preset);
 }
 
 #else // OpenCV's VideoWriter

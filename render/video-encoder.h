@@ -1,9 +1,8 @@
-// MP4 files from RGBA frames. With FFmpeg's libraries (libavcodec, libavformat, libswscale: the packages
-// libopencv-dev pulls in) the encoder is driven directly: H.264 through libx264 at a preset of the caller's
-// ("ultrafast" by default: about a third of the CPU of the "medium" that OpenCV's writer leaves it at, for
-// the same constant quality, in files about twice as large), RGBA converted to 4:2:0 in one swscale pass. Without them, OpenCV's VideoWriter does it. Either way
-// 'avc1' (H.264) comes first and 'mp4v' (MPEG-4 part 2) is the fallback; odd sizes are padded to even by
-// repeating the last column and row.
+// MP4 files from RGBA frames. With libx264 (libx264-dev) the encoder is driven directly: H.264 at a preset
+// of the caller's ("ultrafast" by default: about a third of the CPU of "medium", for the same constant
+// quality, in files about twice as large), RGBA converted to 4:2:0 by yuv-convert.h, the file written by
+// mp4-muxer.h. Without it, OpenCV's VideoWriter does it, 'avc1' (H.264) first and 'mp4v' (MPEG-4 part 2)
+// as the fallback. Odd sizes are padded to even by repeating the last column and row.
 //
 //   video_encoder v("clip.mp4.tmp", 1280, 720, 20.0f);   // throws naming the file when nothing opens
 //   v.encode(rgba);                                       // width*height*4 bytes, top row first
@@ -31,7 +30,7 @@ public:
     void encode(std::span<const uint8_t> rgba);
     void finish();                                // idempotent; the destructor closes an unfinished file too
     const std::string & codec() const;            // "avc1" or "mp4v"
-    const std::string & backend() const;          // "libavcodec (libx264, preset ultrafast)" or "OpenCV VideoWriter"
+    const std::string & backend() const;          // "libx264 (preset ultrafast), MP4 by mdmp" or "OpenCV VideoWriter"
 
     struct impl;
 

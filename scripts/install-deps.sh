@@ -8,7 +8,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-torch python3-numpy
   assimp-testmodels libassimp-dev
-  libegl-dev libgles-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libavcodec-dev libavformat-dev libswscale-dev libdeflate-dev libpng-dev
+  libegl-dev libgles-dev libgl-dev libegl-mesa0 libgl1-mesa-dri libopencv-dev libx264-dev libdeflate-dev libpng-dev
   libfreetype-dev fonts-dejavu-core python3-matplotlib python3-jsonschema
   libglfw3-dev libimgui-dev xvfb xauth x11-utils xdotool
   clang libclang-rt-14-dev

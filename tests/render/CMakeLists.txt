@@ -7,6 +7,7 @@ add_executable(mdmp_render_tests
   test-egl-context.cpp
   test-frame-loop.cpp
   test-frame-writer.cpp
+  test-mp4-muxer.cpp
   test-png-encoder.cpp
   test-plot.cpp
   test-render-job.cpp
