@@ -101,6 +101,11 @@ void * egl_context::proc_address(const char * name) { return reinterpret_cast<vo
 
 gl_api load_gl_api() { return load_gl_api(&egl_context::proc_address); }
 
+void egl_context::release_current() const {
+    if (state_ && !eglMakeCurrent(state_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT))
+        fail("eglMakeCurrent (release) failed: %s", last_egl_error().c_str());
+}
+
 void egl_context::make_current() const {
     if (!state_) fail("EGL: make_current on an empty context");
     if (!eglMakeCurrent(state_->display, state_->surface, state_->surface, state_->context))

@@ -56,6 +56,9 @@ public:
     static gl_loader loader() { return &proc_address; }
     std::string describe() const; // one line: "GL 4.5 core on llvmpipe (...) via surfaceless [software]"
     void make_current() const;
+    // Lets go of the context on this thread, so that another one can make it current (made on a thread of
+    // its own while the caller reads its input).
+    void release_current() const;
     explicit operator bool() const { return state_ != nullptr; }
 
     // Resolves a GL entry point (eglGetProcAddress); nullptr when absent.

@@ -14,6 +14,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -182,6 +183,20 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     const bool sequence = !job.png_dir.empty() || !job.video.empty();
     const bool helped = sequence && cores >= 2;
     if (helped) setenv("LP_NUM_THREADS", std::to_string(cores / 2 - 1).c_str(), 0);
+    // The display and context (loading the driver: about 0.1 s on llvmpipe) are made on a thread of their
+    // own while this one reads the clip and opens the outputs. Bad input still fails first: the context
+    // is waited for, and dropped, before the error leaves.
+    std::future<egl_context> ctx_made = std::async(std::launch::async, [egl = job.egl] {
+        egl_context made = egl_context::create(egl);
+        made.release_current();
+        return made;
+    });
+    struct wait_for_context {
+        std::future<egl_context> & f;
+        ~wait_for_context() {
+            if (f.valid()) f.wait();
+        }
+    } waits{ctx_made};
     const clip c = prepare_clip(read_results(jb.input), jb.input, jb.scene);
     // The body is read before the GL context exists, so a bad file fails fast.
     std::shared_ptr<const body::body_rig> rig;
@@ -212,7 +227,8 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
         writers.push_back(std::make_unique<frame_writer>(frame_output{.what = frame_output::kind::video, .path = job.video, .fps = sum.video_fps, .video_preset = job.video_preset},
                                                          job.width, job.height));
 
-    egl_context ctx = egl_context::create(job.egl);
+    egl_context ctx = ctx_made.get();
+    ctx.make_current();
     // On a software renderer (llvmpipe) the fill cost of MSAA grows faster than the samples (2 samples cost
     // about 3x one), so sequences and videos get 1 sample and FXAA (about 10 % of a frame); single images,
     // and hardware GPUs, keep 4.
