@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <exception>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -22,6 +23,8 @@ struct frame_job {
     std::mutex mu;
     std::condition_variable changed;
     int turn = 0;      // the frame the writers take next
+    std::map<int, std::vector<uint8_t>> ready; // drawn, waiting for their turn
+    bool handing = false; // a renderer is handing frames over (one at a time keeps their order)
     int helping = 0;   // helpers still at work on the job
     bool failed = false;
     std::exception_ptr error;
@@ -55,21 +58,41 @@ std::vector<uint8_t> draw_and_read(renderer & r, const scene & s, std::span<fram
     return rgba;
 }
 
-// One renderer's share: takes frames until none are left, hands each over at its turn; counts them in `drawn`.
+// Hands over the frame in turn and every one after it that is ready. The thread that finds the next frame
+// in turn does it, with the lock let go while the writers take each; the other renderer goes on drawing.
+void hand_over_ready(frame_job & job, std::unique_lock<std::mutex> & lk) {
+    if (job.handing) return;
+    job.handing = true;
+    for (auto it = job.ready.find(job.turn); it != job.ready.end() && !job.failed; it = job.ready.find(job.turn)) {
+        std::vector<uint8_t> rgba = std::move(it->second);
+        job.ready.erase(it);
+        const int f = job.turn;
+        lk.unlock();
+        hand_to_writers(std::move(rgba), job.writers);
+        if (*job.on_frame) (*job.on_frame)(f + 1, job.frames);
+        lk.lock();
+        ++job.turn;
+        job.changed.notify_all();
+    }
+    job.handing = false;
+}
+
+// One renderer's share: takes frames until none are left, leaves each for its turn; counts them in `drawn`.
 void draw_frames(renderer & r, frame_job & job, std::atomic<int> * drawn = nullptr) {
     for (;;) {
         const int f = job.next.fetch_add(1);
         if (f >= job.frames) return;
+        {
+            std::unique_lock<std::mutex> lk(job.mu);
+            job.changed.wait(lk, [&] { return f - job.turn <= frame_loop_max_ahead || job.failed; });
+            if (job.failed) return;
+        }
         std::vector<uint8_t> rgba = draw_and_read(r, (*job.scene_at)(f), job.writers);
-        std::unique_lock<std::mutex> lk(job.mu);
-        job.changed.wait(lk, [&] { return job.turn == f || job.failed; });
-        if (job.failed) return;
-        hand_to_writers(std::move(rgba), job.writers);
-        if (*job.on_frame) (*job.on_frame)(f + 1, job.frames);
-        ++job.turn;
         if (drawn) ++*drawn;
-        lk.unlock();
-        job.changed.notify_all();
+        std::unique_lock<std::mutex> lk(job.mu);
+        if (job.failed) return;
+        job.ready.emplace(f, std::move(rgba));
+        hand_over_ready(job, lk);
     }
 }
 

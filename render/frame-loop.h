@@ -6,7 +6,8 @@
 // So a render can have helpers: renderers on threads of their own, each with its own GL display (Mesa's
 // llvmpipe rasterises the contexts of one display one scene at a time), that take the next frame when they
 // are free. The frames reach the writers in order, and a helper's image of a frame is the same as the caller's
-// renderer's (a frame does not depend on the earlier ones, renderer.h).
+// renderer's (a frame does not depend on the earlier ones, renderer.h). A renderer done with a frame before
+// the one ahead of it is leaves it and draws on, up to frame_loop_max_ahead frames past the writers' next.
 //
 //   frame_helpers helpers;
 //   helpers.start([] { return egl_context::create({.platform = "surfaceless"}); }, options, {}); // made meanwhile
@@ -24,6 +25,10 @@
 #include <vector>
 
 namespace mdmp::render {
+
+// How far a renderer may draw past the frame the writers take next: enough that neither renderer waits for
+// the other's slower frame, few enough that the frames in flight fit the writers' recycled buffers.
+inline constexpr int frame_loop_max_ahead = 3;
 
 class frame_writer;
 struct frame_job;

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <thread>
 
 using namespace mdmp;
@@ -96,6 +97,50 @@ TEST_F(Render, FrameLoopWithAHelperWritesTheSameFramesInOrder) {
     EXPECT_EQ(a.helped, 0);
     EXPECT_GT(b.helped, 0) << "the helper on " << other << " drew no frame";
     EXPECT_LT(b.helped, frames) << "the caller's renderer drew no frame";
+    expect_same_files(alone, helped);
+}
+
+// A slow frame holds up neither renderer: the other one draws on past it, as far as the limit and no further,
+// and the frames still reach the writers in order.
+TEST_F(Render, FrameLoopDrawsPastASlowFrameUpToTheLimit) {
+    const std::string other = helper_platform(ctx_.info());
+    if (other.empty()) GTEST_SKIP() << "no second platform next to " << ctx_.info().platform;
+    egl_options eo{.platform = other, .api = ctx_.info().gles ? "gles" : "gl"};
+    const scene_options so = small_options();
+    const clip c = prepare_clip(small_results(frames), "demo", so);
+    constexpr int slow = frames / 2;
+    std::mutex mu;
+    std::thread::id slow_thread;
+    bool in_slow = false;
+    int past = 0, furthest = -1; // frames after `slow` the other renderer began while `slow` was being drawn
+    auto scene_at = [&](int f) {
+        {
+            std::lock_guard<std::mutex> lk(mu);
+            if (in_slow && std::this_thread::get_id() != slow_thread && f > slow) ++past, furthest = std::max(furthest, f);
+            if (f == slow) in_slow = true, slow_thread = std::this_thread::get_id();
+        }
+        if (f == slow) {
+            // Until the other renderer has gone as far as it may (at most 10 s), and a moment more to see it stop.
+            for (int i = 0; i < 10000; ++i) {
+                {
+                    std::lock_guard<std::mutex> lk(mu);
+                    if (past >= frame_loop_max_ahead) break;
+                }
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+            std::lock_guard<std::mutex> lk(mu);
+            in_slow = false;
+        }
+        return frame_scene(c, so, f);
+    };
+    const std::string alone = out_dir() + "/loop-alone3", helped = out_dir() + "/loop-slow";
+    run_loop(ctx_, alone, {});
+    const loop_run b = run_loop(ctx_, helped, [eo] { return egl_context::create(eo); }, scene_at);
+    if (b.helped == 0) GTEST_SKIP() << "the helper drew no frame (its display was not made in time)";
+    EXPECT_EQ(past, frame_loop_max_ahead) << "frames drawn past the slow one meanwhile";
+    EXPECT_EQ(furthest, slow + frame_loop_max_ahead);
+    EXPECT_EQ(b.progress, one_to(frames));
     expect_same_files(alone, helped);
 }
 
