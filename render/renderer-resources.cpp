@@ -170,22 +170,26 @@ void renderer::make_targets(int width, int height) {
     layer_key_.clear(), last_key_.clear();
     ms_dirty_.clear(), ms_dirty_colour_.clear(), post_dirty_.clear();
     ms_synced_ = post_synced_ = false;
-    auto make_target = [&](gl_framebuffer & fbo, gl_renderbuffer & color, gl_renderbuffer & depth, const char * what) {
+    // with_color false: the colour attachment comes later (FXAA's input texture).
+    auto make_target = [&](gl_framebuffer & fbo, gl_renderbuffer & color, gl_renderbuffer & depth, const char * what, bool with_color) {
         fbo = make_framebuffer(gl_);
-        color = make_renderbuffer(gl_);
         depth = make_renderbuffer(gl_);
-        gl_.BindRenderbuffer(GL_RENDERBUFFER, color.id());
-        gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, width, height);
         gl_.BindRenderbuffer(GL_RENDERBUFFER, depth.id());
         gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_DEPTH24_STENCIL8, width, height);
         gl_.BindFramebuffer(GL_FRAMEBUFFER, fbo.id());
-        gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
         gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_STENCIL_ATTACHMENT, GL_RENDERBUFFER, depth.id());
+        if (!with_color) return;
+        color = make_renderbuffer(gl_);
+        gl_.BindRenderbuffer(GL_RENDERBUFFER, color.id());
+        gl_.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples_ > 1 ? samples_ : 0, GL_RGBA8, width, height);
+        gl_.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color.id());
         if (gl_.CheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE)
             fail("the %dx%d %s framebuffer with %d samples is incomplete", width, height, what, samples_);
     };
-    make_target(t_.fbo_ms, t_.color_ms, t_.depth_ms, "frame");
-    make_target(t_.fbo_layer, t_.color_layer, t_.depth_layer, "layer");
+    // With one sample and FXAA the frame is drawn straight into the texture FXAA reads (make_fxaa_targets):
+    // a colour buffer of its own would never be used, and a new 1280x720 buffer costs about 8 ms to touch.
+    make_target(t_.fbo_ms, t_.color_ms, t_.depth_ms, "frame", !(opt_.fxaa && samples_ <= 1));
+    make_target(t_.fbo_layer, t_.color_layer, t_.depth_layer, "layer", true);
     if (samples_ > 1) {
         t_.fbo_resolve = make_framebuffer(gl_);
         t_.color_resolve = make_renderbuffer(gl_);
