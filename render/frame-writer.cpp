@@ -101,7 +101,10 @@ void frame_writer::run(int worker) {
         try {
             write(j, *state_[size_t(worker)]);
             std::lock_guard<std::mutex> lk(mu_);
-            if (spare_.size() < 2 * workers_.size() + 2) spare_.push_back(std::move(j.rgba));
+            // Kept for take_buffer() up to what a frame loop has in flight (the queue, the renderers' frames
+            // waiting for their turn, those being drawn): a buffer dropped and made again later costs a
+            // fresh 3.7 MB (1280x720) to touch, about 8 ms here.
+            if (spare_.size() < 2 * workers_.size() + 10) spare_.push_back(std::move(j.rgba));
         } catch (...) {
             std::lock_guard<std::mutex> lk(mu_);
             error_ = std::current_exception();
