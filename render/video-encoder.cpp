@@ -88,6 +88,11 @@ struct video_encoder::impl {
         p.i_keyint_max = 12; // seeking lands within 0.6 s at 20 fps
         p.b_annexb = 0;      // 4-byte NAL lengths, as MP4 stores them
         p.b_repeat_headers = 0; // SPS and PPS go into the sample description
+        // At ultrafast, CRF's rate control is most of x264's remaining lookahead work (a half-size copy of
+        // every frame and its cost estimate). A constant QP of 19 gives the same quality on rendered clips
+        // (42.9 dB PSNR against CRF 23's 43.1, a better worst frame) in a 10 % smaller file, 2-4 % faster
+        // end to end (docs/benchmarks.md); slower presets keep CRF 23, which their B-frames and mb-tree need.
+        if (preset == "ultrafast") p.rc.i_rc_method = X264_RC_CQP, p.rc.i_qp_constant = 19;
         enc = x264_encoder_open(&p);
         if (!enc) fail("%s: x264 cannot encode %dx%d at preset '%s'%s%s", shown.c_str(), W, H, preset.c_str(), log.empty() ? "" : ": ", log.c_str());
         if (x264_picture_alloc(&in, X264_CSP_I420, W, H) < 0) fail("%s: out of memory for a %dx%d video frame", shown.c_str(), W, H);
