@@ -11,6 +11,7 @@
 #include "render/yuv-convert.h"
 #include <cstdarg>
 #include <cstdio>
+#include <mutex>
 extern "C" {
 #include <x264.h>
 }
@@ -45,20 +46,28 @@ std::span<const uint8_t> padded_to_even(std::span<const uint8_t> rgba, int w, in
 
 namespace {
 
-// x264's messages at error level, kept for the exception rather than printed.
+// x264's first message at error level, kept for the exception rather than printed; its threads may log.
+struct x264_log {
+    std::mutex mu;
+    std::string first;
+};
+
 void keep_x264_log(void * to, int level, const char * fmt, va_list args) {
     if (level > X264_LOG_ERROR) return;
     char line[512];
     std::vsnprintf(line, sizeof line, fmt, args);
-    std::string & s = *static_cast<std::string *>(to);
-    if (s.empty()) s = line;
-    while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+    x264_log & l = *static_cast<x264_log *>(to);
+    std::lock_guard<std::mutex> lk(l.mu);
+    if (!l.first.empty()) return;
+    l.first = line;
+    while (!l.first.empty() && (l.first.back() == '\n' || l.first.back() == '\r')) l.first.pop_back();
 }
 
 } // namespace
 
 struct video_encoder::impl {
-    std::string shown, log;
+    std::string shown;
+    x264_log log_state;
     int width = 0, height = 0, W = 0, H = 0;
     x264_t * enc = nullptr;
     x264_picture_t in{}, out{};
@@ -68,16 +77,22 @@ struct video_encoder::impl {
     std::string codec = "avc1", backend;
     std::vector<uint8_t> scratch;
 
+    std::string logged() {
+        std::lock_guard<std::mutex> lk(log_state.mu);
+        return log_state.first;
+    }
+
     ~impl() {
         if (enc) x264_encoder_close(enc);
         if (have_picture) x264_picture_clean(&in);
     }
 
     void open(const std::string & path, float fps, const std::string & preset) {
+        if (!(fps > 0.0f) || !(fps <= 1000.0f)) fail("%s: a video frame rate of %g (0 < fps <= 1000)", shown.c_str(), double(fps));
         x264_param_t p;
         if (x264_param_default_preset(&p, preset.c_str(), nullptr) < 0) fail("%s: x264 has no preset '%s'", shown.c_str(), preset.c_str());
         p.pf_log = keep_x264_log;
-        p.p_log_private = &log;
+        p.p_log_private = &log_state;
         p.i_log_level = X264_LOG_ERROR;
         p.i_width = W, p.i_height = H;
         p.i_csp = X264_CSP_I420;
@@ -94,7 +109,7 @@ struct video_encoder::impl {
         // end to end (docs/benchmarks.md); slower presets keep CRF 23, which their B-frames and mb-tree need.
         if (preset == "ultrafast") p.rc.i_rc_method = X264_RC_CQP, p.rc.i_qp_constant = 19;
         enc = x264_encoder_open(&p);
-        if (!enc) fail("%s: x264 cannot encode %dx%d at preset '%s'%s%s", shown.c_str(), W, H, preset.c_str(), log.empty() ? "" : ": ", log.c_str());
+        if (!enc) fail("%s: x264 cannot encode %dx%d at preset '%s'%s%s", shown.c_str(), W, H, preset.c_str(), logged().empty() ? "" : ": ", logged().c_str());
         if (x264_picture_alloc(&in, X264_CSP_I420, W, H) < 0) fail("%s: out of memory for a %dx%d video frame", shown.c_str(), W, H);
         have_picture = true;
         x264_nal_t * nal = nullptr;
@@ -115,7 +130,7 @@ struct video_encoder::impl {
         x264_nal_t * nal = nullptr;
         int n = 0;
         const int bytes = x264_encoder_encode(enc, &nal, &n, pic, &out);
-        if (bytes < 0) fail("%s: encoding failed%s%s", shown.c_str(), log.empty() ? "" : ": ", log.c_str());
+        if (bytes < 0) fail("%s: encoding failed%s%s", shown.c_str(), logged().empty() ? "" : ": ", logged().c_str());
         // x264 keeps a frame's NALs next to each other: one MP4 sample.
         if (bytes > 0) mux->add({nal[0].p_payload, size_t(bytes)}, out.i_pts, out.b_keyframe != 0);
     }

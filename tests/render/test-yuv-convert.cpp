@@ -23,7 +23,7 @@ double v_of(double r, double g, double b) { return 128 + (112.0 * r - 93.786 * g
 struct planes {
     std::vector<uint8_t> y, u, v;
     yuv420_planes view(int w, int h) {
-        // Strides wider than the rows, as libavcodec's frames have them.
+        // Strides wider than the rows, as the encoder's pictures have them.
         y.assign(size_t(w + 16) * size_t(h), 0), u.assign(size_t(w / 2 + 8) * size_t(h / 2), 0), v.assign(u.size(), 0);
         return {y.data(), w + 16, u.data(), w / 2 + 8, v.data(), w / 2 + 8};
     }
