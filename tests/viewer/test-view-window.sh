@@ -34,6 +34,8 @@ DISPLAY_NUM=${XVFB_DISPLAY#:}
 [ -f "$BVH" ] || fail "$BVH is missing (Debian package assimp-testmodels)"
 "$MDMP" predict "$BVH" --model "$TINY" --reps 3 --keep-steps --quiet --out "$W/tiny.npz" >"$W/predict.log" 2>&1
 
+# 32 repetitions: the tiny model predicts 2 in 0.1 s, less than a screenshot can take under load, and the
+# cancel after the live screenshot must find the prediction still running (about 1 s).
 cat >"$W/script.json" <<EOF
 ["pause", {"frame": $FRAME}, {"wait_frames": 2}, {"expect": {"timeline.frame": $FRAME, "timeline.playing": false}},
  {"toggle": "ui"}, {"wait_frames": 2}, {"screenshot": "$W/view.png"}, {"toggle": "ui"},
@@ -41,7 +43,7 @@ cat >"$W/script.json" <<EOF
  {"step": 1}, {"expect": {"timeline.frame": $((FRAME + 1))}},
  {"toggle": "gt"}, {"toggle": "trails"}, {"zones": "denoising"}, {"zone_scale": 1.5}, {"reps": "all"},
  {"wait_frames": 1}, {"screenshot": "$W/ui-layers.png"},
- {"predict": {"model": "$TINY", "reps": 2, "seed": 3}}, {"wait_predict": {"step": 2}},
+ {"predict": {"model": "$TINY", "reps": 32, "seed": 3}}, {"wait_predict": {"step": 2}},
  {"expect": {"predict.running": true}}, {"screenshot": "$W/ui-live.png"}, "cancel", "wait_predict",
  {"expect": {"predict.running": false, "live": false, "status": "prediction cancelled"}},
  {"denoise": 10}, {"wait_frames": 2}, {"screenshot": "$W/ui-denoise.png"},
