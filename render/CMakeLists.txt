@@ -55,29 +55,32 @@ target_include_directories(mdmp_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INC
 target_link_libraries(mdmp_render
   PUBLIC mdmp_engine opencv_core opencv_imgproc
   PRIVATE OpenGL::EGL Freetype::Freetype Threads::Threads)
+# An optional library by its header and name: linked and MDMP_HAVE_<NAME> defined when both are found.
+function(mdmp_optional_library name header library found)
+  find_path(MDMP_${name}_INCLUDE ${header})
+  find_library(MDMP_${name}_LIBRARY ${library})
+  if(MDMP_${name}_INCLUDE AND MDMP_${name}_LIBRARY)
+    target_include_directories(mdmp_render PRIVATE ${MDMP_${name}_INCLUDE})
+    target_link_libraries(mdmp_render PRIVATE ${MDMP_${name}_LIBRARY})
+    target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_${name})
+    set(${found} TRUE PARENT_SCOPE)
+  else()
+    set(${found} FALSE PARENT_SCOPE)
+  endif()
+endfunction()
 # PNG frames are deflated with libdeflate when it is there (libdeflate-dev, which libtiff-dev and so
 # libopencv-dev pull in); else with libpng's writer (render/png-encoder.h). libpng reads PNGs back.
 find_package(PNG REQUIRED)
 target_link_libraries(mdmp_render PRIVATE PNG::PNG)
-find_path(MDMP_LIBDEFLATE_INCLUDE libdeflate.h)
-find_library(MDMP_LIBDEFLATE_LIBRARY deflate)
-if(MDMP_LIBDEFLATE_INCLUDE AND MDMP_LIBDEFLATE_LIBRARY)
-  target_include_directories(mdmp_render PRIVATE ${MDMP_LIBDEFLATE_INCLUDE})
-  target_link_libraries(mdmp_render PRIVATE ${MDMP_LIBDEFLATE_LIBRARY})
-  target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_LIBDEFLATE)
-else()
+mdmp_optional_library(LIBDEFLATE libdeflate.h deflate have_libdeflate)
+if(NOT have_libdeflate)
   message(STATUS "libdeflate not found: PNG frames use libpng's zlib encoder (slower, larger)")
 endif()
 # MP4s are encoded with libx264 directly when it is there (libx264-dev) and muxed by render/mp4-muxer.cpp:
 # x264's preset is then ours, and `mdmp` does not load FFmpeg's libraries, whose ~130 shared libraries took
 # 50 ms at every start. Else through OpenCV's writer. The RGBA to YUV conversion is render/yuv-convert.cpp's.
-find_path(MDMP_X264_INCLUDE x264.h)
-find_library(MDMP_X264_LIBRARY x264)
-if(MDMP_X264_INCLUDE AND MDMP_X264_LIBRARY)
-  target_include_directories(mdmp_render PRIVATE ${MDMP_X264_INCLUDE})
-  target_link_libraries(mdmp_render PRIVATE ${MDMP_X264_LIBRARY})
-  target_compile_definitions(mdmp_render PRIVATE MDMP_HAVE_X264)
-else()
+mdmp_optional_library(X264 x264.h x264 have_x264)
+if(NOT have_x264)
   target_link_libraries(mdmp_render PRIVATE opencv_videoio)
   message(STATUS "libx264 not found (libx264-dev): MP4s go through OpenCV's VideoWriter (x264 at its default preset, slower)")
 endif()
