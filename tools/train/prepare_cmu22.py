@@ -60,7 +60,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     try:
         d = np.load(os.path.join(a.corpus, "cmu22.npz"))
-        index = json.load(open(os.path.join(a.corpus, "index.json")))
+        with open(os.path.join(a.corpus, "index.json"), encoding="utf-8") as f:
+            index = json.load(f)
     except OSError as e:
         sys.exit("prepare_cmu22: error: %s" % e)
     pos, off = d["positions_mm"], d["clip_offsets"]
