@@ -43,8 +43,8 @@ struct box_writer {
 
 } // namespace
 
-uint32_t mp4_muxer::timescale_of(float fps) {
-    if (!(fps > 0.0f) || !(fps <= 1000.0f)) fail("a video frame rate of %g (0 < fps <= 1000)", double(fps));
+uint32_t mp4_muxer::timescale_of(float fps, const std::string & shown_path) {
+    if (!(fps > 0.0f) || !(fps <= 1000.0f)) fail("%s: a video frame rate of %g (0 < fps <= 1000)", shown_path.c_str(), double(fps));
     return uint32_t(std::lround(double(fps) * frame_ticks));
 }
 
@@ -53,7 +53,7 @@ mp4_muxer::mp4_muxer(const std::string & path, const std::string & shown_path, i
     : shown_(shown_path), width_(width), height_(height), sps_(sps.begin(), sps.end()), pps_(pps.begin(), pps.end()) {
     if (width <= 0 || height <= 0 || width > 16384 || height > 16384) fail("%s: a %dx%d video", shown_.c_str(), width, height);
     if (sps_.size() < 4 || pps_.empty() || sps_.size() > 0xffff || pps_.size() > 0xffff) fail("%s: the encoder gave no usable SPS/PPS", shown_.c_str());
-    timescale_ = timescale_of(fps);
+    timescale_ = timescale_of(fps, shown_);
     f_ = std::fopen(path.c_str(), "wb");
     if (!f_) fail("%s: cannot open for writing: %s", shown_.c_str(), std::strerror(errno));
     box_writer w;

@@ -28,10 +28,9 @@ public:
     // One access unit in decoding order; `pts` counts frames from 0 in presentation order.
     void add(std::span<const uint8_t> sample, int64_t pts, bool keyframe);
     void finish(); // idempotent; throws on a failed write, naming the file
-    int samples() const { return int(sizes_.size()); }
-
-    // The frame rate as timescale / frame_ticks (ticks of the media clock per frame).
-    static uint32_t timescale_of(float fps);
+    // The frame rate as timescale / frame_ticks (ticks of the media clock per frame); throws naming
+    // shown_path outside 0 < fps <= 1000.
+    static uint32_t timescale_of(float fps, const std::string & shown_path);
     static constexpr uint32_t frame_ticks = 1000;
 
 private:

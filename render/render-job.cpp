@@ -184,19 +184,13 @@ render_summary run_render_job(const render_job & job, const render_callbacks & c
     const bool helped = sequence && cores >= 2;
     if (helped) setenv("LP_NUM_THREADS", std::to_string(cores / 2 - 1).c_str(), 0);
     // The display and context (loading the driver: about 0.1 s on llvmpipe) are made on a thread of their
-    // own while this one reads the clip and opens the outputs. Bad input still fails first: the context
-    // is waited for, and dropped, before the error leaves.
+    // own while this one reads the clip and opens the outputs. Bad input still fails first: std::async's
+    // future waits for the context, and drops it, before the error leaves.
     std::future<egl_context> ctx_made = std::async(std::launch::async, [egl = job.egl] {
         egl_context made = egl_context::create(egl);
         made.release_current();
         return made;
     });
-    struct wait_for_context {
-        std::future<egl_context> & f;
-        ~wait_for_context() {
-            if (f.valid()) f.wait();
-        }
-    } waits{ctx_made};
     const clip c = prepare_clip(read_results(jb.input), jb.input, jb.scene);
     // The body is read before the GL context exists, so a bad file fails fast.
     std::shared_ptr<const body::body_rig> rig;

@@ -88,7 +88,6 @@ struct video_encoder::impl {
     }
 
     void open(const std::string & path, float fps, const std::string & preset) {
-        if (!(fps > 0.0f) || !(fps <= 1000.0f)) fail("%s: a video frame rate of %g (0 < fps <= 1000)", shown.c_str(), double(fps));
         x264_param_t p;
         if (x264_param_default_preset(&p, preset.c_str(), nullptr) < 0) fail("%s: x264 has no preset '%s'", shown.c_str(), preset.c_str());
         p.pf_log = keep_x264_log;
@@ -98,7 +97,7 @@ struct video_encoder::impl {
         p.i_csp = X264_CSP_I420;
         p.i_threads = X264_THREADS_AUTO; // frame threads + lookahead; they overlap the rendering
         p.b_vfr_input = 0;
-        p.i_fps_num = mp4_muxer::timescale_of(fps), p.i_fps_den = mp4_muxer::frame_ticks;
+        p.i_fps_num = mp4_muxer::timescale_of(fps, shown), p.i_fps_den = mp4_muxer::frame_ticks;
         p.i_timebase_num = p.i_fps_den, p.i_timebase_den = p.i_fps_num; // pts in frames
         p.i_keyint_max = 12; // seeking lands within 0.6 s at 20 fps
         p.b_annexb = 0;      // 4-byte NAL lengths, as MP4 stores them

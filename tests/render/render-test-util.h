@@ -34,6 +34,17 @@ inline constexpr int W = 160, H = 90;
 
 using mdmp::test::mesa_pinned; // tests/support/pin-mesa.h: Mesa's driver stays loaded for LeakSanitizer
 
+// What fn throws as mdmp::error, "(no error)" when it throws nothing.
+template <class Fn>
+std::string error_message(Fn && fn) {
+    try {
+        fn();
+    } catch (const mdmp::error & e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
 inline std::string out_dir() {
     const std::string d = MDMP_RENDER_TEST_OUT;
     fs::create_directories(d);

@@ -114,39 +114,31 @@ TEST(RenderScene, StripShowsEveryTrackOfEveryKeyframe) {
 }
 
 TEST(RenderErrors, BadInputGivesOneLineErrors) {
-    auto message = [](auto && f) {
-        try {
-            f();
-        } catch (const mdmp::error & e) {
-            return std::string(e.what());
-        }
-        return std::string("(no error)");
-    };
     const scene_options so;
     prediction_results nan = small_results(6, 2, 2);
     nan.pred_xyz[(1 * 6 + 3) * 22 * 3 + 15 * 3 + 1] = std::nanf("");
-    std::string m = message([&] { prepare_clip(nan, "nan.npz", so); });
+    std::string m = error_message([&] { prepare_clip(nan, "nan.npz", so); });
     EXPECT_NE(m.find("nan.npz: array 'pred_xyz' has NaN or Inf (repetition 1, frame 3, joint 15)"), std::string::npos) << m;
     prediction_results gnan = small_results(6, 2, 2);
     gnan.gt_xyz[5] = INFINITY;
-    m = message([&] { prepare_clip(gnan, "g.npz", so); });
+    m = error_message([&] { prepare_clip(gnan, "g.npz", so); });
     EXPECT_NE(m.find("g.npz: array 'gt_xyz' has NaN or Inf (frame 0, joint 1)"), std::string::npos) << m;
     prediction_results empty = small_results(6, 2, 2);
     empty.frames = 0;
     empty.pred_xyz.clear();
-    m = message([&] { prepare_clip(empty, "e.npz", so); });
+    m = error_message([&] { prepare_clip(empty, "e.npz", so); });
     EXPECT_NE(m.find("e.npz: the clip has zero length"), std::string::npos) << m;
     prediction_results missing = small_results(6, 2, 2);
     missing.unc_predicted_variance.clear();
     scene_options pv;
     pv.zones = zone_stat::predicted_variance;
-    m = message([&] { prepare_clip(missing, "m.npz", pv); });
+    m = error_message([&] { prepare_clip(missing, "m.npz", pv); });
     EXPECT_NE(m.find("m.npz: --zones predicted_variance needs the array 'unc_predicted_variance', which the file lacks"), std::string::npos) << m;
     scene_options rep;
     rep.rep = 5;
-    m = message([&] { prepare_clip(small_results(6, 2, 2), "r.npz", rep); });
+    m = error_message([&] { prepare_clip(small_results(6, 2, 2), "r.npz", rep); });
     EXPECT_NE(m.find("--rep 5"), std::string::npos) << m;
-    m = message([] { parse_camera_mode("fish-eye"); });
+    m = error_message([] { parse_camera_mode("fish-eye"); });
     EXPECT_NE(m.find("known cameras: front, side"), std::string::npos) << m;
     EXPECT_EQ(m.find('\n'), std::string::npos) << m;
 }

@@ -13,6 +13,7 @@
 
 using namespace mdmp;
 using namespace mdmp::render;
+using mdmp::render::test::error_message;
 using mdmp::render::test::out_dir;
 
 namespace {
@@ -145,17 +146,9 @@ TEST(Mp4Muxer, FramesInOrderHaveNoOffsetsAndAllKeyframesNoList) {
 }
 
 TEST(Mp4Muxer, ErrorsNameTheFile) {
-    auto message = [](auto && f) {
-        try {
-            f();
-        } catch (const std::exception & e) {
-            return std::string(e.what());
-        }
-        return std::string();
-    };
-    EXPECT_NE(message([] { mp4_muxer("/nonexistent-dir/x.mp4", "shown.mp4", 160, 90, 20.0f, sps, pps); }).find("shown.mp4: cannot open"), std::string::npos);
-    EXPECT_NE(message([] { mp4_muxer(out_dir() + "/bad.mp4", "shown.mp4", 160, 90, 0.0f, sps, pps); }).find("frame rate"), std::string::npos);
-    EXPECT_NE(message([] { mp4_muxer(out_dir() + "/bad.mp4", "shown.mp4", 160, 90, 20.0f, {}, pps); }).find("shown.mp4: the encoder gave no usable SPS"),
+    EXPECT_NE(error_message([] { mp4_muxer("/nonexistent-dir/x.mp4", "shown.mp4", 160, 90, 20.0f, sps, pps); }).find("shown.mp4: cannot open"), std::string::npos);
+    EXPECT_NE(error_message([] { mp4_muxer(out_dir() + "/bad.mp4", "shown.mp4", 160, 90, 0.0f, sps, pps); }).find("frame rate"), std::string::npos);
+    EXPECT_NE(error_message([] { mp4_muxer(out_dir() + "/bad.mp4", "shown.mp4", 160, 90, 20.0f, {}, pps); }).find("shown.mp4: the encoder gave no usable SPS"),
               std::string::npos);
 }
 
