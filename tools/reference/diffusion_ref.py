@@ -105,8 +105,8 @@ def make_schedule(name, steps):
 
 
 def extract(arr, t, shape):
-    """_extract_into_tensor: float64 array gathered at t, cast to float32, broadcast."""
-    res = torch.from_numpy(arr)[t].float()
+    """_extract_into_tensor: float64 array gathered at t, cast to float32, broadcast (on t's device)."""
+    res = torch.from_numpy(arr)[t.cpu()].float().to(t.device)
     while res.dim() < len(shape):
         res = res[..., None]
     return res.expand(shape)

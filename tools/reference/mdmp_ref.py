@@ -182,7 +182,7 @@ class MDMPRef(nn.Module):
             bs = t.shape[0]
             E = c["text_embed_dim"]
             if c["text_always_masked"] or text_embed is None:
-                cond = torch.zeros(bs, E, dtype=torch.float32)
+                cond = torch.zeros(bs, E, dtype=torch.float32, device=t.device)
             else:
                 cond = text_embed
                 if text_keep is not None:

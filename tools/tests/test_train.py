@@ -61,6 +61,29 @@ class Loss(unittest.TestCase):
         self.assertAlmostEqual(float(mse), sq.mean(), places=5)  # the logged MSE stays unweighted
 
 
+class Bf16(unittest.TestCase):
+    def test_autocast_changes_the_rounding_not_the_loss(self):
+        a = types.SimpleNamespace(frames=24, latent=32, layers=1, heads=4, ff=64, lv=1, cond_mask_prob=0.1, prefix=8, guidance=1.0, name="t")
+        cfg = train.make_config(a)
+        model = mdmp_ref.build_model(cfg, seed=4)
+        diff = diffusion_ref.Diffusion(cfg)
+        g = torch.Generator().manual_seed(5)
+        x0, te = torch.randn(3, 24, 263, generator=g), torch.randn(3, 100, generator=g)
+        noise = torch.randn(x0.shape, generator=g)
+        mask, keep, t = torch.ones(3, 24), torch.ones(3), torch.tensor([0, 20, 49])
+        grads = []
+        for bf16 in (False, True):
+            model.zero_grad()
+            loss, mse, vb = train.losses(model, diff, diff.schedule, x0, mask, te, keep, t, noise, 1, bf16=bf16)
+            self.assertEqual(loss.dtype, torch.float32)
+            loss.backward()
+            grads.append((float(loss), torch.cat([p.grad.flatten() for p in model.parameters()])))
+        (l32, g32), (l16, g16) = grads
+        self.assertNotEqual(l32, l16)  # the products really ran in bf16 (8-bit mantissa)
+        self.assertAlmostEqual(l16 / l32, 1.0, delta=0.02)
+        self.assertGreater(float(torch.nn.functional.cosine_similarity(g32, g16, dim=0)), 0.99)
+
+
 class VelocityLoss(unittest.TestCase):
     def test_zero_for_the_same_motion_shifted(self):
         # A constant offset changes no frame-to-frame step: no velocity loss, whatever the MSE.

@@ -103,11 +103,14 @@ def position_loss(x0, x0_hat, mask, prefix, mean, std):
 
 
 def losses(model, diff, sched, x0, mask, te, keep, t, noise, lv, vb_weight=1.0, root_weight=1.0, vel_weight=0.0, prefix=50,
-           boundary_weight=1.0, pos_weight=0.0, norm=None, with_position=False):
-    """(loss, feature MSE, variational term[, position loss in m^2 when with_position])."""
-    ab = torch.from_numpy(sched.alphas_cumprod)[t].float().view(-1, 1, 1)
+           boundary_weight=1.0, pos_weight=0.0, norm=None, with_position=False, bf16=False):
+    """(loss, feature MSE, variational term[, position loss in m^2 when with_position]). With bf16
+    the network's matrix products run in bfloat16 (autocast); its output and every loss are float32."""
+    ab = torch.from_numpy(sched.alphas_cumprod)[t.cpu()].float().to(x0.device).view(-1, 1, 1)
     xt = ab.sqrt() * x0 + (1 - ab).sqrt() * noise
-    out = model(xt, t, x0, te, keep)
+    with torch.autocast(x0.device.type, dtype=torch.bfloat16, enabled=bf16):
+        out = model(xt, t, x0, te, keep)
+    out = out.float()
     F = 263
     x0_hat = out[..., :F]
     m = mask.unsqueeze(-1)
@@ -189,6 +192,9 @@ def main(argv=None):
                     help="weight of the loss on the future's global joint positions in m^2 (MDM's geometric loss, with the trajectory; 0: off)")
     ap.add_argument("--ema", type=float, default=0.0, help="exponential moving average of the weights with this decay (0: off); "
                     "the average is what is validated and written")
+    ap.add_argument("--bf16", action="store_true",
+                    help="the network's matrix products in bfloat16 (autocast; losses, weights and optimiser in float32): "
+                    "2x faster on CPUs with AVX512-BF16")
     a = ap.parse_args(argv)
     if sum(bool(x) for x in (a.resume, a.init, a.init_model)) > 1:
         ap.error("--resume continues a run, --init and --init-model start a new one from weights: give one of them")
@@ -201,6 +207,8 @@ def main(argv=None):
     if device.type == "cpu":
         torch.set_num_threads(os.cpu_count())
         torch.use_deterministic_algorithms(True)
+    else:
+        torch.backends.cuda.matmul.allow_tf32 = True  # the float32 products that autocast leaves
     data = dict(np.load(a.data))
     init_tensors = None
     if a.init_model:
@@ -276,7 +284,7 @@ def main(argv=None):
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
         noise = torch.randn(x0.shape, device=device)
         loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight, a.vel_weight, a.prefix,
-                               a.boundary_weight, a.pos_weight, norm)
+                               a.boundary_weight, a.pos_weight, norm, bf16=a.bf16)
         for g in opt.param_groups:
             g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
