@@ -50,9 +50,13 @@ def log(out, msg):
 
 
 def environment():
-    import torch
+    try:
+        import numpy
+        import torch
+    except ImportError as e:
+        raise SessionError("%s: %s (the trainer needs torch and numpy)" % (sys.executable, e))
     cuda = torch.cuda.is_available()
-    return {"python": sys.version.split()[0], "torch": torch.__version__, "cuda": cuda,
+    return {"python": sys.version.split()[0], "torch": torch.__version__, "numpy": numpy.__version__, "cuda": cuda,
             "device": torch.cuda.get_device_name(0) if cuda else "cpu", "cpus": os.cpu_count()}
 
 
