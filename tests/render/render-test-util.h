@@ -9,6 +9,7 @@
 #include "render/frame-writer.h"
 #include "render/renderer.h"
 #include "tests/support/demo-clip.h"
+#include "tests/support/error-message.h"
 #include "tests/support/pin-mesa.h"
 
 #include <gtest/gtest.h>
@@ -34,16 +35,7 @@ inline constexpr int W = 160, H = 90;
 
 using mdmp::test::mesa_pinned; // tests/support/pin-mesa.h: Mesa's driver stays loaded for LeakSanitizer
 
-// What fn throws as mdmp::error, "(no error)" when it throws nothing.
-template <class Fn>
-std::string error_message(Fn && fn) {
-    try {
-        fn();
-    } catch (const mdmp::error & e) {
-        return e.what();
-    }
-    return "(no error)";
-}
+using mdmp::test::error_message; // tests/support/error-message.h
 
 inline std::string out_dir() {
     const std::string d = MDMP_RENDER_TEST_OUT;

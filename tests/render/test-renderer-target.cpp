@@ -7,6 +7,7 @@
 #include "render/math.h"
 #include "render/renderer.h"
 #include "tests/support/demo-clip.h"
+#include "tests/support/error-message.h"
 
 #include <gtest/gtest.h>
 
@@ -17,6 +18,7 @@
 
 using namespace mdmp;
 using namespace mdmp::render;
+using mdmp::test::error_message;
 
 namespace {
 
@@ -179,15 +181,6 @@ std::array<float, 16> scaled_at(vec3 t, float scale) { return {scale, 0, 0, 0, 0
 
 const uint8_t * pixel(const image & img, int w, int x, int y) { return &img[(size_t(y) * size_t(w) + size_t(x)) * 4]; }
 
-std::string message_of(auto && f) {
-    try {
-        f();
-    } catch (const mdmp::error & e) {
-        return e.what();
-    }
-    return "(no error)";
-}
-
 } // namespace
 
 TEST_F(RendererTarget, CapsQueriedFromTheContextGiveTheSameRendererAsTheEglCaps) {
@@ -222,7 +215,7 @@ TEST_F(RendererTarget, ResizeEqualsAFreshRenderer) {
                                                                   << ": resized and fresh renderers differ";
         }
     }
-    EXPECT_NE(message_of([&] { make(96, 64).resize(1, 64); }).find("renderer::resize: image size 1x64 is out of range"), std::string::npos);
+    EXPECT_NE(error_message([&] { make(96, 64).resize(1, 64); }).find("renderer::resize: image size 1x64 is out of range"), std::string::npos);
 }
 
 TEST_F(RendererTarget, ViewportOfALargerTargetEqualsTheStandaloneRender) {
@@ -251,7 +244,7 @@ TEST_F(RendererTarget, ViewportOfALargerTargetEqualsTheStandaloneRender) {
             EXPECT_EQ(outside_changed, 0) << "pixels outside the viewport were written";
         }
         EXPECT_EQ(r.width(), w);
-        EXPECT_NE(message_of([&] { r.draw(s, {big.fbo.id(), 0, 0, 0, 10}); }).find("draw_target: viewport size 0x10 is out of range"), std::string::npos);
+        EXPECT_NE(error_message([&] { r.draw(s, {big.fbo.id(), 0, 0, 0, 10}); }).find("draw_target: viewport size 0x10 is out of range"), std::string::npos);
     }
 }
 
@@ -412,16 +405,16 @@ TEST_F(RendererTarget, BadScenesGiveOneLineErrors) {
     renderer r = make(32, 32);
     scene s = empty_scene();
     s.meshes.push_back({mesh_handle{7}});
-    EXPECT_NE(message_of([&] { r.draw(s); }).find("scene.meshes[0]: mesh handle 7 was not uploaded to this renderer"), std::string::npos);
+    EXPECT_NE(error_message([&] { r.draw(s); }).find("scene.meshes[0]: mesh handle 7 was not uploaded to this renderer"), std::string::npos);
     s = empty_scene();
     s.skeletons.push_back({.joints = {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}}, .parents = {-1, 0}, .colors = {{}, {}, {}}});
-    EXPECT_NE(message_of([&] { r.draw(s); }).find("scene.skeletons[0]: 2 parents for 3 joints"), std::string::npos);
+    EXPECT_NE(error_message([&] { r.draw(s); }).find("scene.skeletons[0]: 2 parents for 3 joints"), std::string::npos);
     s.skeletons[0].parents = {-1, 0, 3};
-    EXPECT_NE(message_of([&] { r.draw(s); }).find("scene.skeletons[0]: parents[2] = 3, expected -1 or another joint (0..2)"), std::string::npos);
+    EXPECT_NE(error_message([&] { r.draw(s); }).find("scene.skeletons[0]: parents[2] = 3, expected -1 or another joint (0..2)"), std::string::npos);
     mesh_data bad = unit_cube();
     bad.indices[5] = 99;
-    EXPECT_NE(message_of([&] { r.upload_mesh(bad); }).find("upload_mesh: indices[5] = 99 is outside the 24 positions"), std::string::npos);
+    EXPECT_NE(error_message([&] { r.upload_mesh(bad); }).find("upload_mesh: indices[5] = 99 is outside the 24 positions"), std::string::npos);
     bad = unit_cube();
     bad.normals.pop_back();
-    EXPECT_NE(message_of([&] { r.upload_mesh(bad); }).find("upload_mesh: 23 normals for 24 positions"), std::string::npos);
+    EXPECT_NE(error_message([&] { r.upload_mesh(bad); }).find("upload_mesh: 23 normals for 24 positions"), std::string::npos);
 }
