@@ -126,6 +126,17 @@ class Parts(unittest.TestCase):
                 with open(os.path.join(t, "back.bin"), "rb") as f:
                     self.assertEqual(f.read(), data)
 
+    def test_steps_too_fast_to_time_fail_instead_of_dividing_by_zero(self):
+        with tempfile.TemporaryDirectory() as t:
+            path = os.path.join(t, "c.csv")
+            with open(path, "w") as f:
+                f.write("step,seconds\n1,0.500\n2,0.600\n3,0.600\n4,0.600\n")
+            with self.assertRaisesRegex(gpu_session.SessionError, "c.csv: steps 2 to 4 took no measurable time"):
+                gpu_session.seconds_per_step(path, skip=1)
+            with open(path, "w") as f:
+                f.write("step,seconds\n1,0.500\n2,0.600\n3,0.800\n4,1.000\n")
+            self.assertAlmostEqual(gpu_session.seconds_per_step(path, skip=1), 0.2)
+
     def test_no_pack_fails_in_one_line_naming_it(self):
         with tempfile.TemporaryDirectory() as t:
             r = subprocess.run([_common.PYTHON, SCRIPT, "run", "--tiny", "--pack", os.path.join(t, "none.pack"), "--out", t],

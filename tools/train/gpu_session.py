@@ -79,6 +79,8 @@ def seconds_per_step(csv_path, skip):
     if len(rows) <= skip + 1:
         raise SessionError("%s: %d steps, too few to time" % (csv_path, len(rows)))
     (s0, t0), (s1, t1) = rows[skip], rows[-1]
+    if t1 <= t0:
+        raise SessionError("%s: steps %d to %d took no measurable time (give more --calibration-steps)" % (csv_path, s0, s1))
     return (t1 - t0) / (s1 - s0)
 
 
@@ -86,18 +88,14 @@ def split_file(path, out, stem):
     """path -> out/stem.part-N (PART_BYTES each); returns [(name, bytes, sha256)]."""
     parts = []
     with open(path, "rb") as f:
-        k = 0
-        while True:
+        while not parts or parts[-1]["bytes"] == PART_BYTES:
             chunk = f.read(PART_BYTES)
-            if not chunk and k:
+            if not chunk and parts:
                 break
-            name = "%s.part-%d" % (stem, k)
+            name = "%s.part-%d" % (stem, len(parts))
             with open(os.path.join(out, name), "wb") as g:
                 g.write(chunk)
             parts.append({"name": name, "bytes": len(chunk), "sha256": hashlib.sha256(chunk).hexdigest()})
-            k += 1
-            if len(chunk) < PART_BYTES:
-                break
     return parts
 
 
@@ -157,8 +155,10 @@ def join(a):
         with open(path, encoding="utf-8") as f:
             manifest = json.load(f)
         parts = manifest["parts"]
-    except (OSError, ValueError, KeyError) as e:
-        raise SessionError("%s: %s" % (path, e))
+    except OSError as e:
+        raise SessionError("%s: %s" % (path, e.strerror))
+    except (ValueError, KeyError) as e:
+        raise SessionError("%s: not a session manifest (%s)" % (path, e))
     tmp = a.out + ".tmp"
     with open(tmp, "wb") as g:
         for p in parts:
@@ -186,7 +186,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run", help="unpack, features, calibrate, train, model parts into --out")
-    r.add_argument("--pack", default=os.path.join("out", "gpu", "cmu22.pack"))
+    r.add_argument("--pack", default=os.path.join("out", "gpu", "cmu22.pack"), help="pack_corpus.py's file (default %(default)s)")
     r.add_argument("--out", default=os.environ.get("OUT", ""), help="folder for what comes back (default $OUT)")
     r.add_argument("--minutes", type=float, default=8.0, help="training time, calibration not included")
     r.add_argument("--calibration-steps", type=int, default=30)

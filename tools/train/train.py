@@ -312,7 +312,7 @@ def main(argv=None):
         else:
             val_pos = ""
         if log:
-            log.writerow([step, "%.1f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse, val_pos])
+            log.writerow([step, "%.3f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse, val_pos])
         if step % a.checkpoint_every == 0:
             save_checkpoint()
     save_checkpoint()
