@@ -169,6 +169,43 @@ def synthetic_corpus(path, clips=6, frames=40):
              id=np.array(["c%d" % k for k in range(clips)]), mean=np.zeros(263, np.float32), std=np.ones(263, np.float32))
 
 
+def batch_normalised_each_time(data, clips, p, frames, rng, B):
+    """The trainer's batch before the clips were normalised at load: the reference for its windows."""
+    off = data["offsets"]
+    x = np.zeros((B, frames, 263), np.float32)
+    mask = np.zeros((B, frames), np.float32)
+    for b, k in enumerate(rng.choice(clips, size=B, p=p)):
+        n = off[k + 1] - off[k]
+        s = rng.integers(0, n - frames + 1) if n > frames else 0
+        m = min(n, frames)
+        x[b, :m] = (data["features"][off[k] + s:off[k] + s + m] - data["mean"]) / data["std"]
+        mask[b, :m] = 1
+    return x, mask
+
+
+class Batches(unittest.TestCase):
+    def test_the_windows_of_each_seed_are_as_before_bit_for_bit(self):
+        rng = np.random.default_rng(4)
+        lengths = [70, 25, 120, 28, 90, 33]  # clip 5 is shorter than a window (padded, masked), clip 3 than the minimum
+        off = np.concatenate([[0], np.cumsum(lengths)])
+        data = {"features": (rng.standard_normal((off[-1], 263)) * 3 + 1).astype(np.float32), "offsets": off,
+                "split": np.array(["train", "val", "train", "train", "val", "train"]), "text": np.array(["a person walks"] * 6),
+                "mean": rng.standard_normal(263).astype(np.float32), "std": (rng.random(263) + 0.5).astype(np.float32)}
+        enc = ({"a": 0, "person": 1, "walks": 2}, np.ones(3, np.float32), np.eye(3, 100, dtype=np.float32), 100)
+        w = train.Windows(data, "train", 64, 30, enc, np.random.default_rng(9))
+        self.assertEqual(w.clips, [0, 2, 5])
+        ref_rng = np.random.default_rng(9)
+        padded = 0
+        for _ in range(3):
+            x, mask, te = w.batch(16)
+            rx, rmask = batch_normalised_each_time(data, w.clips, w.p, 64, ref_rng, 16)
+            np.testing.assert_array_equal(x.numpy(), rx)
+            np.testing.assert_array_equal(mask.numpy(), rmask)
+            padded += int((mask.numpy().sum(1) == 33).sum())
+        self.assertGreater(padded, 0)
+        self.assertEqual(x.dtype, torch.float32)
+
+
 class Mirror(unittest.TestCase):
     def test_mirror_twice_is_identity_and_features_agree(self):
         import humanml_ref
@@ -215,6 +252,44 @@ class EndToEnd(unittest.TestCase):
             fresh = mdmp_ref.build_model(cfg, seed=10)
             diff = max(float((p - q).abs().max()) for p, q in zip(fresh.state_dict().values(), ma.state_dict().values()))
             self.assertGreater(diff, 1e-5)
+
+
+class Resume(unittest.TestCase):
+    def test_resume_continues_the_checkpoint_and_bad_checkpoints_fail_in_one_line(self):
+        with tempfile.TemporaryDirectory() as d:
+            data = os.path.join(d, "c.npz")
+            synthetic_corpus(data)
+            small = ["--data", data, "--frames", "32", "--prefix", "8", "--latent", "32", "--layers", "1", "--heads", "4", "--ff", "64",
+                     "--batch", "4", "--val-every", "1", "--minutes", "5", "--warmup", "1"]
+            ck, out = os.path.join(d, "ck.pt"), os.path.join(d, "m.safetensors")
+            with contextlib.redirect_stdout(io.StringIO()):
+                train.main(small + ["--max-steps", "4", "--stop-after", "2", "--checkpoint", ck, "-o", out])
+            at2 = torch.load(ck)
+            self.assertEqual(at2["step"], 2)
+            printed = io.StringIO()
+            with contextlib.redirect_stdout(printed):
+                # the schedule's learning rate is the arguments': a vanishing one keeps the checkpoint's weights
+                train.main(small + ["--max-steps", "4", "--lr", "1e-30", "--resume", ck, "--checkpoint", ck, "-o", out])
+            self.assertIn("resumed from %s at step 2" % ck, printed.getvalue())
+            at4 = torch.load(ck)
+            self.assertEqual(at4["step"], 4)
+            self.assertEqual(max(int(v["step"]) for v in at4["opt"]["state"].values()), 4)  # Adam's state carried on
+            resumed, _, _ = mdmp_ref.load_model(out)
+            for k, v in resumed.state_dict().items():
+                torch.testing.assert_close(v, at2["model"][k], rtol=0, atol=1e-6)
+
+            garbage, partial = os.path.join(d, "garbage.pt"), os.path.join(d, "partial.pt")
+            with open(garbage, "wb") as f:
+                f.write(b"not a checkpoint" * 10)
+            torch.save({"model": at2["model"], "step": 2}, partial)
+            for path, flag, why in ((garbage, "--resume", "not a training checkpoint ("), (partial, "--resume", "(no opt)"),
+                                    (os.path.join(d, "none.pt"), "--init", "no such file")):
+                with self.assertRaises(SystemExit) as e, contextlib.redirect_stdout(io.StringIO()):
+                    train.main(small + [flag, path, "-o", out])
+                msg = str(e.exception.code)
+                self.assertTrue(msg.startswith("train: error: %s: " % path), msg)
+                self.assertIn(why, msg)
+                self.assertNotIn("\n", msg)
 
 
 if __name__ == "__main__":

@@ -51,12 +51,18 @@ class Windows:
     def __init__(self, data, split, frames, min_frames, encoder, rng):
         self.frames, self.rng = frames, rng
         off = data["offsets"]
-        self.feat = data["features"]
-        self.mean, self.std = data["mean"], data["std"]
         self.clips = [k for k in range(len(off) - 1) if data["split"][k] == split and off[k + 1] - off[k] >= min_frames]
-        self.off = off
-        lengths = np.array([off[k + 1] - off[k] for k in self.clips], np.float64)
+        lengths = np.array([off[k + 1] - off[k] for k in self.clips], np.int64)
         self.p = lengths / lengths.sum()
+        # The split's clips normalised once, here: a batch is then copies only (128 windows took 4.6 ms
+        # normalised each time, 1.9 ms as copies; on a GPU that is a share of the step).
+        self.start = dict(zip(self.clips, np.concatenate([[0], np.cumsum(lengths)[:-1]]).tolist()))
+        self.length = dict(zip(self.clips, lengths.tolist()))
+        self.feat = np.empty((int(lengths.sum()), data["features"].shape[1]), np.float32)
+        mean, std = data["mean"], data["std"]
+        for k in self.clips:
+            a = self.start[k]
+            self.feat[a:a + self.length[k]] = (data["features"][off[k]:off[k + 1]] - mean) / std
         idx, sc, q, dim = encoder
         self.text = {k: glove_reference.encode(str(data["text"][k]), idx, sc, q, dim)[0].astype(np.float32) for k in self.clips}
 
@@ -65,11 +71,10 @@ class Windows:
         mask = np.zeros((B, self.frames), np.float32)
         te = np.zeros((B, 100), np.float32)
         for b, k in enumerate(self.rng.choice(self.clips, size=B, p=self.p)):
-            a, e = self.off[k], self.off[k + 1]
-            n = e - a
+            a, n = self.start[k], self.length[k]
             s = self.rng.integers(0, n - self.frames + 1) if n > self.frames else 0
             m = min(n, self.frames)
-            x[b, :m] = (self.feat[a + s:a + s + m] - self.mean) / self.std
+            x[b, :m] = self.feat[a + s:a + s + m]
             mask[b, :m] = 1
             te[b] = self.text[k]
         return torch.from_numpy(x), torch.from_numpy(mask), torch.from_numpy(te)
@@ -150,6 +155,22 @@ def learning_rate(a, step):
         return a.lr
     p = min(1.0, (step - a.warmup) / max(1, a.max_steps - a.warmup))
     return a.lr * (0.1 + 0.9 * 0.5 * (1.0 + math.cos(math.pi * p)))
+
+
+def load_checkpoint(path, device, keys):
+    """A --checkpoint file, or a one-line exit naming it. torch's default unpickler: torch 1.13's
+    weights-only one cannot read floats; torch >= 2.6 uses its weights-only one by default, and a
+    checkpoint holds only tensors, numbers, strings and plain containers."""
+    if not os.path.isfile(path):
+        sys.exit("train: error: %s: no such file" % path)
+    try:
+        ck = torch.load(path, map_location=device)
+    except Exception as e:  # torch raises several kinds for a damaged file
+        sys.exit("train: error: %s: not a training checkpoint (%s)" % (path, (str(e).strip().splitlines() or [type(e).__name__])[0][:200]))
+    missing = [k for k in keys if not isinstance(ck, dict) or k not in ck]
+    if missing:
+        sys.exit("train: error: %s: not a training checkpoint (no %s)" % (path, missing[0]))
+    return ck
 
 
 def main(argv=None):
@@ -251,7 +272,7 @@ def main(argv=None):
     vts = torch.from_numpy(np.random.default_rng(a.seed).integers(0, 50, 64)).long()
     t0, step, done_s = time.time(), 0, 0.0
     if a.resume:
-        ck = torch.load(a.resume, map_location=device)
+        ck = load_checkpoint(a.resume, device, ("model", "opt", "step", "seconds", "seed"))
         model.load_state_dict(ck["model"])
         opt.load_state_dict(ck["opt"])
         if ema is not None:
@@ -263,7 +284,7 @@ def main(argv=None):
         print("resumed from %s at step %d (%.0f min trained)" % (a.resume, step, done_s / 60), flush=True)
         t0 -= done_s
     elif a.init:
-        ck = torch.load(a.init, map_location=device)
+        ck = load_checkpoint(a.init, device, ("model", "step"))
         model.load_state_dict(ck["model"])
         print("initialised from %s (step %d of its run)" % (a.init, ck["step"]), flush=True)
 
