@@ -30,9 +30,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PART_BYTES = 15 * 1024 * 1024
 MAX_FILES = 8
 
-# The shipped recipe (docs/training.md) at the larger size a GPU affords within the 30 MB the
-# repository allows for the built-in model: 5.5 M parameters, 22 MB.
-RECIPE = ["--latent", "384", "--ff", "768", "--layers", "4", "--heads", "4", "--batch", "128", "--lr", "4e-4", "--warmup", "200",
+# The shipped recipe at the shipped size (docs/training.md): the larger network (latent 384, ff 768)
+# sampled worse futures on unseen clips at the same validation loss; `-- --latent 384 --ff 768` asks for it.
+RECIPE = ["--latent", "256", "--ff", "512", "--layers", "4", "--heads", "4", "--batch", "128", "--lr", "4e-4", "--warmup", "200",
           "--vel-weight", "1", "--boundary-weight", "10", "--ema", "0.999", "--pos-weight", "1", "--guidance", "1", "--bf16",
           "--val-every", "200", "--checkpoint-every", "1000"]
 TINY = ["--latent", "32", "--ff", "64", "--layers", "1", "--heads", "2", "--batch", "4", "--warmup", "2", "--val-every", "2"]
