@@ -125,12 +125,12 @@ def guided_output(model, config, x, t, motion, text_embed, guidance):
     """Network output with classifier-free guidance. x [B,N,F] float32, t [B] int64,
     motion [B,N,F], text_embed [B,E] or None."""
     B = x.shape[0]
-    ones = torch.ones(B, dtype=torch.float32)
+    ones = torch.ones(B, dtype=torch.float32, device=x.device)
     if not uses_two_passes(config, guidance):
         return model(x, t, motion, text_embed, ones)
     cond = model(x, t, motion, text_embed, ones)
-    uncond = model(x, t, motion, text_embed, torch.zeros(B, dtype=torch.float32))
-    scale = (torch.ones(B, dtype=torch.float32) * float(guidance)).view(-1, 1, 1)
+    uncond = model(x, t, motion, text_embed, torch.zeros(B, dtype=torch.float32, device=x.device))
+    scale = (ones * float(guidance)).view(-1, 1, 1)
     return uncond + (scale * (cond - uncond))
 
 

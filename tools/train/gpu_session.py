@@ -34,7 +34,7 @@ MAX_FILES = 8
 # sampled worse futures on unseen clips at the same validation loss; `-- --latent 384 --ff 768` asks for it.
 RECIPE = ["--latent", "256", "--ff", "512", "--layers", "4", "--heads", "4", "--batch", "128", "--lr", "4e-4", "--warmup", "200",
           "--vel-weight", "1", "--boundary-weight", "10", "--ema", "0.999", "--pos-weight", "1", "--guidance", "1", "--bf16",
-          "--val-every", "200", "--checkpoint-every", "1000"]
+          "--val-every", "200", "--val-sample-every", "1000", "--checkpoint-every", "1000"]
 TINY = ["--latent", "32", "--ff", "64", "--layers", "1", "--heads", "2", "--batch", "4", "--warmup", "2", "--val-every", "2"]
 
 

@@ -31,6 +31,7 @@ import diffusion_ref  # noqa: E402
 import glove_reference  # noqa: E402
 import humanml_ref  # noqa: E402
 import mdmp_ref  # noqa: E402
+import sampled_val  # noqa: E402
 
 
 def make_config(a):
@@ -198,6 +199,10 @@ def main(argv=None):
     ap.add_argument("--guidance", type=float, default=2.5)
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--val-every", type=int, default=200)
+    ap.add_argument("--val-sample-every", type=int, default=0,
+                    help="every N steps also sample whole futures of --val-sample-windows validation windows and log their error in mm "
+                         "(sampled_val.py; 0: off)")
+    ap.add_argument("--val-sample-windows", type=int, default=16)
     ap.add_argument("--name", default="mdmp-cmu22-small")
     ap.add_argument("--checkpoint", default="", help="save training state here every --checkpoint-every steps")
     ap.add_argument("--checkpoint-every", type=int, default=500)
@@ -266,10 +271,12 @@ def main(argv=None):
     log_file = open(a.log, "a" if a.resume else "w", newline="", buffering=1) if a.log else None
     log = csv.writer(log_file) if log_file else None
     if log and not a.resume:
-        log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse", "val_position_m2"])
+        log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse", "val_position_m2", "val_sampled_mm", "val_sampled_local_mm"])
     vx, vm, vt = val.batch(64)
     vnoise = torch.randn(vx.shape, generator=torch.Generator().manual_seed(a.seed))
     vts = torch.from_numpy(np.random.default_rng(a.seed).integers(0, 50, 64)).long()
+    sw = max(1, min(64, a.val_sample_windows))
+    snoise = sampled_val.fixed_noise((sw,) + tuple(vx.shape[1:]), diff.T, a.seed) if a.val_sample_every > 0 else None
     t0, step, done_s = time.time(), 0, 0.0
     if a.resume:
         ck = load_checkpoint(a.resume, device, ("model", "opt", "step", "seconds", "seed"))
@@ -320,7 +327,12 @@ def main(argv=None):
                 for pe, pm in zip(ema.parameters(), model.parameters()):
                     pe.mul_(d).add_(pm.detach(), alpha=1.0 - d)
         step += 1
-        val_mse = ""
+        val_mse, sampled = "", ["", ""]
+        if a.val_sample_every > 0 and (step % a.val_sample_every == 0 or step == 1):
+            errs = sampled_val.sampled_errors(ema if ema is not None else model, diff, vx[:sw].to(device), vm[:sw].to(device), vt[:sw].to(device),
+                                              a.prefix, norm, snoise, a.guidance)
+            sampled = ["%.1f" % e for e in errs]
+            print("step %6d  %6.0f s  val sampled %s mm, local %s mm (%d windows, first 2 s)" % (step, time.time() - t0, sampled[0], sampled[1], sw), flush=True)
         if step % a.val_every == 0 or step == 1:
             model.eval()
             with torch.no_grad():
@@ -333,7 +345,7 @@ def main(argv=None):
         else:
             val_pos = ""
         if log:
-            log.writerow([step, "%.3f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse, val_pos])
+            log.writerow([step, "%.3f" % (time.time() - t0), "%.5f" % float(loss), "%.5f" % float(mse), "%.5f" % float(vb), val_mse, val_pos] + sampled)
         if step % a.checkpoint_every == 0:
             save_checkpoint()
     save_checkpoint()
