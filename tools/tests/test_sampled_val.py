@@ -75,6 +75,22 @@ class SampledErrors(unittest.TestCase):
         self.assertTrue(model.training)
 
 
+class Command(unittest.TestCase):
+    def test_bad_files_fail_in_one_line_naming_them(self):
+        with tempfile.TemporaryDirectory() as d:
+            data, model, garbage = os.path.join(d, "c.npz"), os.path.join(d, "none.safetensors"), os.path.join(d, "g.safetensors")
+            test_train.synthetic_corpus(data)
+            with open(garbage, "wb") as f:
+                f.write(b"\xff" * 64)
+            for argv, path in ((["--data", data, model], model), (["--data", data, garbage], garbage),
+                               (["--data", garbage, os.path.join(_common.REPO, "assets", "models", "mdmp-cmu22-small.safetensors")], garbage)):
+                with self.assertRaises(SystemExit) as e:
+                    sampled_val.main(argv)
+                msg = str(e.exception.code)
+                self.assertTrue(msg.startswith("sampled_val: error: %s: " % path), msg)
+                self.assertNotIn("\n", msg)
+
+
 class Trainer(unittest.TestCase):
     def test_the_trainer_logs_the_sampled_error(self):
         with tempfile.TemporaryDirectory() as d:

@@ -79,17 +79,30 @@ def main(argv=None):
     import mdmp_format
     import mdmp_ref
     import train
-    if not os.path.isfile(a.data):
-        sys.exit("sampled_val: error: %s: no such file" % a.data)
+    def fail(path, why):
+        sys.exit("sampled_val: error: %s" % (why if str(why).startswith(path) else "%s: %s" % (path, why)))
+
+    for path in [a.data] + a.models:
+        if not os.path.isfile(path):
+            fail(path, "no such file")
+    headers = {}
+    for path in a.models:  # every file checked before the features are read
+        try:
+            headers[path] = mdmp_format.read_model(path)
+        except (OSError, ValueError, KeyError) as e:
+            fail(path, e)
     torch.set_num_threads(os.cpu_count())
-    base = dict(np.load(a.data))
+    try:
+        base = dict(np.load(a.data))
+    except (OSError, ValueError) as e:
+        fail(a.data, "not prepare_cmu22.py's features (%s)" % e)
+    missing = [k for k in ("features", "offsets", "split", "text") if k not in base]
+    if missing:
+        fail(a.data, "not prepare_cmu22.py's features (no %s)" % missing[0])
     enc = glove_reference.read_vocab(os.path.join(HERE, "..", "..", "assets", "text", "glove-100d.vocab"))
     print("%-48s %12s %12s" % ("model (%d %s windows, first %.1f s)" % (a.windows, a.split, a.seconds), "global mm", "local mm"))
     for path in a.models:
-        try:
-            cfg, tensors = mdmp_format.read_model(path)
-        except (OSError, ValueError, KeyError) as e:
-            sys.exit("sampled_val: error: %s: %s" % (path, e))
+        cfg, tensors = headers[path]
         model, cfg, _ = mdmp_ref.load_model(path)
         data = dict(base, mean=tensors["normalization.mean"], std=tensors["normalization.std"])
         P, N = cfg["prefix_frames"], cfg["n_frames"]
