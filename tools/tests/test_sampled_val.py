@@ -96,9 +96,8 @@ class Trainer(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             data, log = os.path.join(d, "c.npz"), os.path.join(d, "a.csv")
             test_train.synthetic_corpus(data)
-            args = ["--data", data, "--frames", "32", "--prefix", "8", "--latent", "32", "--layers", "1", "--heads", "4", "--ff", "64",
-                    "--batch", "4", "--val-every", "1", "--minutes", "5", "--max-steps", "4", "--warmup", "1",
-                    "--val-sample-every", "2", "--val-sample-windows", "3", "--log", log, "-o", os.path.join(d, "m.safetensors")]
+            args = test_train.tiny_run(data) + ["--max-steps", "4", "--warmup", "1", "--val-sample-every", "2", "--val-sample-windows", "3",
+                                                "--log", log, "-o", os.path.join(d, "m.safetensors")]
             printed = io.StringIO()
             with contextlib.redirect_stdout(printed):
                 train.main(args)

@@ -206,6 +206,12 @@ class Batches(unittest.TestCase):
         self.assertEqual(x.dtype, torch.float32)
 
 
+def tiny_run(data):
+    """train.py's arguments for a toy network on synthetic_corpus(data)."""
+    return ["--data", data, "--frames", "32", "--prefix", "8", "--latent", "32", "--layers", "1", "--heads", "4", "--ff", "64",
+            "--batch", "4", "--val-every", "1", "--minutes", "5"]
+
+
 class Mirror(unittest.TestCase):
     def test_mirror_twice_is_identity_and_features_agree(self):
         import humanml_ref
@@ -226,8 +232,7 @@ class EndToEnd(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             data = os.path.join(d, "c.npz")
             synthetic_corpus(data)
-            small = ["--data", data, "--frames", "32", "--prefix", "8", "--latent", "32", "--layers", "1", "--heads", "4", "--ff", "64",
-                     "--batch", "4", "--val-every", "1", "--minutes", "5"]
+            small = tiny_run(data)
             ck, first, second = (os.path.join(d, n) for n in ("ck.pt", "a.safetensors", "b.safetensors"))
             with contextlib.redirect_stdout(io.StringIO()):
                 train.main(small + ["--max-steps", "3", "--warmup", "1", "--checkpoint", ck, "-o", first, "--log", os.path.join(d, "a.csv")])
@@ -259,8 +264,7 @@ class Resume(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             data = os.path.join(d, "c.npz")
             synthetic_corpus(data)
-            small = ["--data", data, "--frames", "32", "--prefix", "8", "--latent", "32", "--layers", "1", "--heads", "4", "--ff", "64",
-                     "--batch", "4", "--val-every", "1", "--minutes", "5", "--warmup", "1"]
+            small = tiny_run(data) + ["--warmup", "1"]
             ck, out = os.path.join(d, "ck.pt"), os.path.join(d, "m.safetensors")
             with contextlib.redirect_stdout(io.StringIO()):
                 train.main(small + ["--max-steps", "4", "--stop-after", "2", "--checkpoint", ck, "-o", out])
