@@ -20,6 +20,7 @@ import diffusion_ref  # noqa: E402
 import humanml_ref  # noqa: E402
 import mdmp_ref  # noqa: E402
 import train  # noqa: E402
+import windows  # noqa: E402
 
 torch.set_num_threads(min(2, os.cpu_count() or 1))
 
@@ -192,7 +193,7 @@ class Batches(unittest.TestCase):
                 "split": np.array(["train", "val", "train", "train", "val", "train"]), "text": np.array(["a person walks"] * 6),
                 "mean": rng.standard_normal(263).astype(np.float32), "std": (rng.random(263) + 0.5).astype(np.float32)}
         enc = ({"a": 0, "person": 1, "walks": 2}, np.ones(3, np.float32), np.eye(3, 100, dtype=np.float32), 100)
-        w = train.Windows(data, "train", 64, 30, enc, np.random.default_rng(9))
+        w = windows.Windows(data, "train", 64, 30, enc, np.random.default_rng(9))
         self.assertEqual(w.clips, [0, 2, 5])
         ref_rng = np.random.default_rng(9)
         padded = 0

@@ -29,6 +29,7 @@ import glove_reference  # noqa: E402
 import mdmp_format  # noqa: E402
 import mdmp_ref  # noqa: E402
 import train  # noqa: E402
+import windows  # noqa: E402
 
 
 def errors(model, sched, x, mask, te, t_value, noise, prefix, norm):
@@ -69,7 +70,7 @@ def main(argv=None):
     for split in ("train", "val", "test"):
         if split not in set(str(s) for s in data["split"]):
             continue
-        w = train.Windows(data, split, N, P + 10, enc, np.random.default_rng(a.seed))
+        w = windows.Windows(data, split, N, P + 10, enc, np.random.default_rng(a.seed))
         x, mask, te = w.batch(a.windows)
         noise = torch.randn(x.shape, generator=torch.Generator().manual_seed(a.seed))
         cells = ["%.3f / %.3f / %.2f" % errors(model, sched, x, mask, te, t, noise, P, norm) for t in steps]

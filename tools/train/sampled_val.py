@@ -78,7 +78,7 @@ def main(argv=None):
     import glove_reference
     import mdmp_format
     import mdmp_ref
-    import train
+    import windows
     def fail(path, why):
         sys.exit("sampled_val: error: %s" % (why if str(why).startswith(path) else "%s: %s" % (path, why)))
 
@@ -106,7 +106,7 @@ def main(argv=None):
         model, cfg, _ = mdmp_ref.load_model(path)
         data = dict(base, mean=tensors["normalization.mean"], std=tensors["normalization.std"])
         P, N = cfg["prefix_frames"], cfg["n_frames"]
-        w = train.Windows(data, a.split, N, P + 10, enc, np.random.default_rng(a.seed))
+        w = windows.Windows(data, a.split, N, P + 10, enc, np.random.default_rng(a.seed))
         x, mask, te = w.batch(a.windows)
         norm = tuple(torch.from_numpy(np.asarray(data[k], np.float32)) for k in ("mean", "std"))
         diff = diffusion_ref.Diffusion(cfg)
