@@ -75,6 +75,29 @@ class SampledErrors(unittest.TestCase):
         self.assertTrue(model.training)
 
 
+class PassThrough(torch.nn.Module):
+    """Predicts x0 = its noisy input, with the variance channels at the middle of their range: what
+    is left of the noise at the end is the reverse steps' own."""
+
+    def forward(self, x, t, motion, te, keep):
+        return torch.cat([x, torch.zeros_like(x)], dim=-1)
+
+
+class Variance(unittest.TestCase):
+    def test_forcing_the_variance_to_either_end_of_its_range(self):
+        g = torch.Generator().manual_seed(6)
+        x0 = torch.randn(2, 80, 263, generator=g) * 0.3
+        mask, norm = torch.ones(2, 80), (torch.zeros(263), torch.ones(263))
+        diff = diffusion_ref.Diffusion(dict(CFG, learned_variance=True))
+        noise = sampled_val.fixed_noise(x0.shape, diff.T, 4)
+        e = {v: sampled_val.sampled_errors(PassThrough(), diff, x0, mask, None, 50, norm, noise, 1.0, variance=v)[1]
+             for v in ("small", "model", "large")}
+        self.assertLess(e["small"], e["model"])
+        self.assertLess(e["model"], e["large"])
+        with self.assertRaises(ValueError):
+            sampled_val.sampled_errors(PassThrough(), diffusion_ref.Diffusion(CFG), x0, mask, None, 50, norm, noise, 1.0, variance="small")
+
+
 class Command(unittest.TestCase):
     def test_bad_files_fail_in_one_line_naming_them(self):
         with tempfile.TemporaryDirectory() as d:

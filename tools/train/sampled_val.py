@@ -34,10 +34,18 @@ def fixed_noise(shape, steps, seed):
     return torch.randn((steps + 1,) + tuple(shape), generator=torch.Generator().manual_seed(seed))
 
 
-def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, seconds=2.0, fps=20.0):
+# --variance: the reverse steps' variance as the model predicts it, or forced to either end of its
+# learned range (the posterior's, or beta_t), to see what the variance head does to the futures.
+VARIANCE_FRACTION = {"model": None, "small": -1.0, "large": 1.0}
+
+
+def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, seconds=2.0, fps=20.0, variance="model"):
     """(global mm, local mm): the sampled futures of the windows x0 [B,N,F] (normalised, on the
     model's device), joined to their observed prefix, against the truth over the frames
     prefix .. prefix + seconds * fps where the window is valid (mask [B,N])."""
+    forced = VARIANCE_FRACTION[variance]
+    if forced is not None and not diff.learned_variance:
+        raise ValueError("--variance %s needs a model with learned variance" % variance)
     mean, std = norm
     dev = x0.device
     T = diff.T
@@ -47,8 +55,10 @@ def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, sec
     with torch.no_grad():
         for k in range(T):
             t = torch.full((x0.shape[0],), T - 1 - k, dtype=torch.int64, device=dev)
-            out = diffusion_ref.guided_output(model, diff.config, x, t, x0, te, guidance)
-            x, _, _ = diff.p_sample(out.float(), x, t, noise[k + 1].to(dev))
+            out = diffusion_ref.guided_output(model, diff.config, x, t, x0, te, guidance).float()
+            if forced is not None:
+                out[..., diff.F:] = forced
+            x, _, _ = diff.p_sample(out, x, t, noise[k + 1].to(dev))
     model.train(was_training)
     joined = torch.cat([x0[:, :prefix], x[:, prefix:]], dim=1) * std + mean
     pred = humanml_ref.recover_from_ric_torch(joined)
@@ -74,6 +84,8 @@ def main(argv=None):
     ap.add_argument("--seconds", type=float, default=2.0)
     ap.add_argument("--seed", type=int, default=10)
     ap.add_argument("--guidance", type=float, default=-1.0, help="default: each model's")
+    ap.add_argument("--variance", default="model", choices=sorted(VARIANCE_FRACTION),
+                    help="the reverse steps' variance: the model's, or its learned range's small (posterior) or large (beta_t) end")
     a = ap.parse_args(argv)
     import glove_reference
     import mdmp_format
@@ -100,7 +112,8 @@ def main(argv=None):
     if missing:
         fail(a.data, "not prepare_cmu22.py's features (no %s)" % missing[0])
     enc = glove_reference.read_vocab(os.path.join(HERE, "..", "..", "assets", "text", "glove-100d.vocab"))
-    print("%-48s %12s %12s" % ("model (%d %s windows, first %.1f s)" % (a.windows, a.split, a.seconds), "global mm", "local mm"))
+    what = "model (%d %s windows, first %.1f s%s)" % (a.windows, a.split, a.seconds, "" if a.variance == "model" else ", variance " + a.variance)
+    print("%-56s %12s %12s" % (what, "global mm", "local mm"))
     for path in a.models:
         cfg, tensors = headers[path]
         model, cfg, _ = mdmp_ref.load_model(path)
@@ -111,8 +124,11 @@ def main(argv=None):
         norm = tuple(torch.from_numpy(np.asarray(data[k], np.float32)) for k in ("mean", "std"))
         diff = diffusion_ref.Diffusion(cfg)
         g = cfg["guidance"] if a.guidance < 0 else a.guidance
-        e, el = sampled_errors(model, diff, x, mask, te, P, norm, fixed_noise(x.shape, diff.T, a.seed), g, a.seconds, cfg["fps"])
-        print("%-48s %12.1f %12.1f" % (os.path.basename(path), e, el), flush=True)
+        try:
+            e, el = sampled_errors(model, diff, x, mask, te, P, norm, fixed_noise(x.shape, diff.T, a.seed), g, a.seconds, cfg["fps"], a.variance)
+        except ValueError as why:
+            fail(path, why)
+        print("%-56s %12.1f %12.1f" % (os.path.basename(path), e, el), flush=True)
 
 
 if __name__ == "__main__":
