@@ -88,19 +88,19 @@ def main(argv=None):
                     help="the reverse steps' variance: the model's, or its learned range's small (posterior) or large (beta_t) end")
     a = ap.parse_args(argv)
     import glove_reference
-    import mdmp_format
     import mdmp_ref
     import windows
+
     def fail(path, why):
         sys.exit("sampled_val: error: %s" % (why if str(why).startswith(path) else "%s: %s" % (path, why)))
 
     for path in [a.data] + a.models:
         if not os.path.isfile(path):
             fail(path, "no such file")
-    headers = {}
-    for path in a.models:  # every file checked before the features are read
+    models = {}
+    for path in a.models:  # every file read before the features are
         try:
-            headers[path] = mdmp_format.read_model(path)
+            models[path] = mdmp_ref.load_model(path)
         except (OSError, ValueError, KeyError) as e:
             fail(path, e)
     torch.set_num_threads(os.cpu_count())
@@ -115,9 +115,8 @@ def main(argv=None):
     what = "model (%d %s windows, first %.1f s%s)" % (a.windows, a.split, a.seconds, "" if a.variance == "model" else ", variance " + a.variance)
     print("%-56s %12s %12s" % (what, "global mm", "local mm"))
     for path in a.models:
-        cfg, tensors = headers[path]
-        model, cfg, _ = mdmp_ref.load_model(path)
-        data = dict(base, mean=tensors["normalization.mean"], std=tensors["normalization.std"])
+        model, cfg, normalization = models[path]
+        data = dict(base, **normalization)
         P, N = cfg["prefix_frames"], cfg["n_frames"]
         w = windows.Windows(data, a.split, N, P + 10, enc, np.random.default_rng(a.seed))
         x, mask, te = w.batch(a.windows)
