@@ -53,7 +53,7 @@ class Session(unittest.TestCase):
         pack_corpus.pack(os.path.join(t, "corpus"), cls.pack)
         cls.out = os.path.join(t, "out")
         cls.result = subprocess.run([_common.PYTHON, SCRIPT, "run", "--tiny", "--pack", cls.pack, "--out", cls.out, "--minutes", "0.1",
-                                  "--calibration-steps", "6", "--", "--frames", "64", "--prefix", "20"],
+                                  "--calibration-steps", "6", "--compare-windows", "2", "--", "--frames", "64", "--prefix", "20"],
                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=600)
 
     @classmethod
@@ -76,6 +76,16 @@ class Session(unittest.TestCase):
         config, tensors = mdmp_format.read_model(model)
         self.assertEqual((config["latent_dim"], config["num_layers"], config["n_frames"], config["prefix_frames"]), (32, 1, 64, 20))
         self.assertIn("normalization.mean", tensors)
+
+    def test_the_session_log_compares_the_new_model_with_the_shipped_one(self):
+        self.assertEqual(self.result.returncode, 0, self.result.stdout)
+        with open(os.path.join(self.out, "session.log"), encoding="utf-8") as f:
+            text = f.read()
+        for split in ("val", "test"):
+            rows = [line.split("sampled %s: " % split, 1)[1] for line in text.splitlines() if "sampled %s: " % split in line]
+            self.assertTrue(any(r.startswith("model.safetensors ") for r in rows), text)
+            self.assertTrue(any(r.startswith("mdmp-cmu22-small.safetensors ") for r in rows), text)
+            self.assertTrue(any(r.startswith("zero velocity") for r in rows), text)
 
     def test_the_schedule_is_sized_from_the_calibration(self):
         self.assertEqual(self.result.returncode, 0, self.result.stdout)

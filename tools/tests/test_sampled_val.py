@@ -9,6 +9,7 @@ import sys
 import tempfile
 import unittest
 
+import numpy as np
 import torch
 
 import _common
@@ -16,6 +17,7 @@ import _common
 sys.path.insert(0, os.path.join(_common.TOOLS, "train"))
 sys.path.insert(0, os.path.join(_common.TOOLS, "text"))
 import diffusion_ref  # noqa: E402
+import humanml_ref  # noqa: E402
 import mdmp_ref  # noqa: E402
 import sampled_val  # noqa: E402
 import train  # noqa: E402
@@ -73,6 +75,37 @@ class SampledErrors(unittest.TestCase):
         model.train()
         sampled_val.sampled_errors(model, self.diff, self.truth, self.mask, None, self.P, self.norm, self.noise, 1.0)
         self.assertTrue(model.training)
+
+
+class ZeroVelocity(unittest.TestCase):
+    def setUp(self):
+        g = torch.Generator().manual_seed(7)
+        self.P, self.valid = 50, 80
+        self.truth = torch.randn(2, 96, 263, generator=g) * 0.3
+        self.mask = torch.zeros(2, 96)
+        self.mask[:, :self.valid] = 1
+        self.norm = (torch.zeros(263), torch.ones(263))
+
+    def test_a_motion_that_holds_still_after_the_prefix_scores_zero(self):
+        still = self.truth.clone()
+        still[:, self.P - 1:, 0:3] = 0  # no turn, no step from the last observed frame on
+        still[:, self.P:, 3:67] = still[:, self.P - 1:self.P, 3:67]  # its height and pose
+        still[:, self.valid:] += 50.0  # garbage past the valid frames does not count
+        e, local = sampled_val.zero_velocity_errors(still, self.mask, self.P, self.norm)
+        self.assertLess(e, 1e-3)
+        self.assertLess(local, 1e-3)
+
+    def test_it_matches_the_numpy_recovery(self):
+        e, local = sampled_val.zero_velocity_errors(self.truth, self.mask, self.P, self.norm, seconds=1.0)
+        want, want_local = [], []
+        for clip in self.truth.numpy().astype(np.float64):
+            j = humanml_ref.recover_from_ric_np(clip)[self.P:self.P + 21]
+            held = humanml_ref.recover_from_ric_np(clip)[self.P - 1]
+            want.append(np.linalg.norm(j - held, axis=-1))
+            want_local.append(np.linalg.norm((j - j[:, :1]) - (held - held[:1]), axis=-1))
+        self.assertAlmostEqual(e, 1000 * np.mean(want), delta=0.05)
+        self.assertAlmostEqual(local, 1000 * np.mean(want_local), delta=0.05)
+        self.assertGreater(e, 100)  # random features move a lot: not a test of zeros
 
 
 class PassThrough(torch.nn.Module):
@@ -139,6 +172,7 @@ class Trainer(unittest.TestCase):
             if r["val_sampled_mm"]:
                 self.assertTrue(0 < float(r["val_sampled_mm"]) < 1e5 and 0 < float(r["val_sampled_local_mm"]) < 1e5, r)
         self.assertIn("val sampled", printed.getvalue())
+        self.assertIn("the last observed pose held scores", printed.getvalue())
 
 
 if __name__ == "__main__":

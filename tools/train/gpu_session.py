@@ -12,7 +12,8 @@
 then sets the learning-rate schedule's length from their speed so that the cosine decay ends when
 the minutes do. The network and losses are train.py's; arguments after `--` go to train.py (they
 override the defaults below). What comes back is at most 8 files of at most 16 MiB: the model in
-parts of 15 MiB, a manifest with their hashes, the loss curve and the logs. `--tiny` runs the same
+parts of 15 MiB, a manifest with their hashes, the loss curve and the logs; session.log ends with the
+new model's sampled futures against the shipped model's (sampled_val.py). `--tiny` runs the same
 steps at a toy size on the CPU (the test of this script).
 """
 import argparse
@@ -137,6 +138,7 @@ def run(a, extra):
     model = os.path.join(work, "model.safetensors")
     train(["--data", features, "--max-steps", str(steps), "--minutes", "%.3f" % (a.minutes * 1.05), "--seed", str(a.seed),
            "--checkpoint", os.path.join(work, "run.pt"), "--log", os.path.join(out, "loss.csv"), "-o", model] + recipe, extra, train_log)
+    compare(a, out, features, model)
     parts = split_file(model, out, "model")
     manifest = {"model": os.path.basename(model), "bytes": os.path.getsize(model), "parts": parts, "environment": env,
                 "seconds_per_step": sps, "max_steps": steps, "train_args": recipe + extra, "seconds": round(time.time() - started, 1)}
@@ -147,6 +149,25 @@ def run(a, extra):
         raise SessionError("%s holds %d files, more than the %d a device call returns" % (out, n_files, MAX_FILES))
     log(out, "model: %d bytes in %d parts; %.0f s in all" % (manifest["bytes"], len(parts), time.time() - started))
     shutil.rmtree(work, ignore_errors=True)
+
+
+def compare(a, out, features, model):
+    """The new model's sampled futures against the shipped model's and the held last pose, on the
+    same validation and test windows (sampled_val.py), into session.log: the first answer to "ship
+    it?" comes back with the model. A failure here is logged; the model still comes back."""
+    if a.compare_windows <= 0:
+        return
+    shipped = os.path.join(HERE, "..", "..", "assets", "models", "mdmp-cmu22-small.safetensors")
+    for split in ("val", "test"):
+        r = subprocess.run([sys.executable, os.path.join(HERE, "sampled_val.py"), "--data", features, "--split", split,
+                            "--windows", str(a.compare_windows), model, os.path.normpath(shipped)],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        lines = r.stdout.strip().splitlines()
+        if r.returncode != 0:
+            log(out, "sampled_val.py --split %s failed: %s" % (split, (lines[-1:] or ["(no output)"])[0]))
+            continue
+        for line in lines:
+            log(out, "sampled %s: %s" % (split, line))
 
 
 def join(a):
@@ -191,6 +212,8 @@ def main(argv=None):
     r.add_argument("--minutes", type=float, default=8.0, help="training time, calibration not included")
     r.add_argument("--calibration-steps", type=int, default=30)
     r.add_argument("--seed", type=int, default=10)
+    r.add_argument("--compare-windows", type=int, default=32,
+                   help="after training, sample this many validation and test windows with the new and the shipped model (0: off)")
     r.add_argument("--tiny", action="store_true", help="a toy size on the CPU: the test of this script")
     r.add_argument("--allow-cpu", action="store_true")
     j = sub.add_parser("join", help="join the parts in a returned folder into one model file")

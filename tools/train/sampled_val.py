@@ -61,7 +61,13 @@ def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, sec
             x, _, _ = diff.p_sample(out, x, t, noise[k + 1].to(dev))
     model.train(was_training)
     joined = torch.cat([x0[:, :prefix], x[:, prefix:]], dim=1) * std + mean
-    pred = humanml_ref.recover_from_ric_torch(joined)
+    return future_errors(humanml_ref.recover_from_ric_torch(joined), x0, mask, prefix, norm, seconds, fps)
+
+
+def future_errors(pred, x0, mask, prefix, norm, seconds=2.0, fps=20.0):
+    """(global mm, local mm) of the joint positions pred [B,N,J,3] against the windows' truth over
+    the frames prefix .. prefix + seconds * fps where the window is valid."""
+    mean, std = norm
     truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
     last = min(x0.shape[1], prefix + int(round(seconds * fps)) + 1)
     w = mask[:, prefix:last]
@@ -73,6 +79,14 @@ def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, sec
         return float((v.norm(dim=-1) * w.unsqueeze(-1)).sum() / n) * 1000.0
 
     return mm(d), mm(d_local)
+
+
+def zero_velocity_errors(x0, mask, prefix, norm, seconds=2.0, fps=20.0):
+    """The same scores for the last observed pose held: the reference a future has to beat."""
+    mean, std = norm
+    truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
+    held = torch.cat([truth[:, :prefix], truth[:, prefix - 1:prefix].expand(-1, truth.shape[1] - prefix, -1, -1)], dim=1)
+    return future_errors(held, x0, mask, prefix, norm, seconds, fps)
 
 
 def main(argv=None):
@@ -114,6 +128,7 @@ def main(argv=None):
     enc = glove_reference.read_vocab(os.path.join(HERE, "..", "..", "assets", "text", "glove-100d.vocab"))
     what = "model (%d %s windows, first %.1f s%s)" % (a.windows, a.split, a.seconds, "" if a.variance == "model" else ", variance " + a.variance)
     print("%-56s %12s %12s" % (what, "global mm", "local mm"))
+    baselines = []
     for path in a.models:
         model, cfg, normalization = models[path]
         data = dict(base, **normalization)
@@ -127,7 +142,12 @@ def main(argv=None):
             e, el = sampled_errors(model, diff, x, mask, te, P, norm, fixed_noise(x.shape, diff.T, a.seed), g, a.seconds, cfg["fps"], a.variance)
         except ValueError as why:
             fail(path, why)
+        baselines.append(tuple(round(v, 1) for v in zero_velocity_errors(x, mask, P, norm, a.seconds, cfg["fps"])))
         print("%-56s %12.1f %12.1f" % (os.path.basename(path), e, el), flush=True)
+    # the same windows for every model unless their frame counts differ
+    for path, b in zip(a.models, baselines) if len(set(baselines)) > 1 else [(None, baselines[0])]:
+        label = "zero velocity (last pose held)" + ("" if path is None else ": " + os.path.basename(path) + "'s windows")
+        print("%-56s %12.1f %12.1f" % ((label,) + b))
 
 
 if __name__ == "__main__":

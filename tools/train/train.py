@@ -241,7 +241,11 @@ def main(argv=None):
     vnoise = torch.randn(vx.shape, generator=torch.Generator().manual_seed(a.seed))
     vts = torch.from_numpy(np.random.default_rng(a.seed).integers(0, 50, 64)).long()
     sw = max(1, min(64, a.val_sample_windows))
-    snoise = sampled_val.fixed_noise((sw,) + tuple(vx.shape[1:]), diff.T, a.seed) if a.val_sample_every > 0 else None
+    snoise = None
+    if a.val_sample_every > 0:
+        snoise = sampled_val.fixed_noise((sw,) + tuple(vx.shape[1:]), diff.T, a.seed)
+        zv = sampled_val.zero_velocity_errors(vx[:sw].to(device), vm[:sw].to(device), a.prefix, norm)
+        print("val sampled: %d windows, first 2 s; the last observed pose held scores %.1f mm, local %.1f mm" % ((sw,) + zv), flush=True)
     t0, step, done_s = time.time(), 0, 0.0
     if a.resume:
         ck = load_checkpoint(a.resume, device, ("model", "opt", "step", "seconds", "seed"))
