@@ -152,7 +152,7 @@ class Trainer(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             data, log = os.path.join(d, "c.npz"), os.path.join(d, "a.csv")
             test_train.synthetic_corpus(data)
-            args = test_train.tiny_run(data) + ["--max-steps", "4", "--warmup", "1", "--val-sample-every", "2", "--val-sample-windows", "3",
+            args = test_train.tiny_run(data) + ["--max-steps", "5", "--warmup", "1", "--val-sample-every", "2", "--val-sample-windows", "3",
                                                 "--log", log, "-o", os.path.join(d, "m.safetensors")]
             printed = io.StringIO()
             with contextlib.redirect_stdout(printed):
@@ -167,7 +167,8 @@ class Trainer(unittest.TestCase):
             b, _, _ = mdmp_ref.load_model(os.path.join(d, "sampled.safetensors"))
             for (k, va), vb in zip(a.state_dict().items(), b.state_dict().values()):
                 self.assertTrue(torch.equal(va, vb), k)
-        self.assertEqual([r["val_sampled_mm"] != "" for r in rows], [True, True, False, True])
+        # the first step, every 2nd, and the last one
+        self.assertEqual([r["val_sampled_mm"] != "" for r in rows], [True, True, False, True, True])
         for r in rows:
             if r["val_sampled_mm"]:
                 self.assertTrue(0 < float(r["val_sampled_mm"]) < 1e5 and 0 < float(r["val_sampled_local_mm"]) < 1e5, r)

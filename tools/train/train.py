@@ -271,11 +271,11 @@ def main(argv=None):
                         "config": config}, tmp)
             os.replace(tmp, a.checkpoint)
 
-    while True:
-        if (a.max_steps and step >= a.max_steps) or (a.stop_after and step >= a.stop_after):
-            break
-        if time.time() - t0 > a.minutes * 60:
-            break
+    def finished():
+        return bool((a.max_steps and step >= a.max_steps) or (a.stop_after and step >= a.stop_after) or time.time() - t0 > a.minutes * 60)
+
+    done = finished()
+    while not done:
         x0, mask, te = (v.to(device) for v in train.batch(a.batch))
         keep = torch.from_numpy((rng.random(a.batch) >= a.cond_mask_prob).astype(np.float32)).to(device)
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
@@ -296,13 +296,14 @@ def main(argv=None):
                 for pe, pm in zip(ema.parameters(), model.parameters()):
                     pe.mul_(d).add_(pm.detach(), alpha=1.0 - d)
         step += 1
+        done = finished()  # the final weights are always validated, whatever the step
         val_mse, sampled = "", ["", ""]
-        if a.val_sample_every > 0 and (step % a.val_sample_every == 0 or step == 1):
+        if a.val_sample_every > 0 and (step % a.val_sample_every == 0 or step == 1 or done):
             errs = sampled_val.sampled_errors(ema if ema is not None else model, diff, vx[:sw].to(device), vm[:sw].to(device), vt[:sw].to(device),
                                               a.prefix, norm, snoise, a.guidance)
             sampled = ["%.1f" % e for e in errs]
             print("step %6d  %6.0f s  val sampled %s mm, local %s mm (%d windows, first 2 s)" % (step, time.time() - t0, sampled[0], sampled[1], sw), flush=True)
-        if step % a.val_every == 0 or step == 1:
+        if step % a.val_every == 0 or step == 1 or done:
             model.eval()
             with torch.no_grad():
                 _, vmse, _, vpos = losses(ema if ema is not None else model, diff, sched, vx.to(device), vm.to(device), vt.to(device), torch.ones(64, device=device),
