@@ -61,15 +61,14 @@ def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, sec
             x, _, _ = diff.p_sample(out, x, t, noise[k + 1].to(dev))
     model.train(was_training)
     joined = torch.cat([x0[:, :prefix], x[:, prefix:]], dim=1) * std + mean
-    return future_errors(humanml_ref.recover_from_ric_torch(joined), x0, mask, prefix, norm, seconds, fps)
-
-
-def future_errors(pred, x0, mask, prefix, norm, seconds=2.0, fps=20.0):
-    """(global mm, local mm) of the joint positions pred [B,N,J,3] against the windows' truth over
-    the frames prefix .. prefix + seconds * fps where the window is valid."""
-    mean, std = norm
     truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
-    last = min(x0.shape[1], prefix + int(round(seconds * fps)) + 1)
+    return future_errors(humanml_ref.recover_from_ric_torch(joined), truth, mask, prefix, seconds, fps)
+
+
+def future_errors(pred, truth, mask, prefix, seconds=2.0, fps=20.0):
+    """(global mm, local mm) of the joint positions pred against truth [B,N,J,3] over the frames
+    prefix .. prefix + seconds * fps where the window is valid (mask [B,N])."""
+    last = min(truth.shape[1], prefix + int(round(seconds * fps)) + 1)
     w = mask[:, prefix:last]
     d = (pred - truth)[:, prefix:last]
     d_local = ((pred - pred[..., :1, :]) - (truth - truth[..., :1, :]))[:, prefix:last]
@@ -86,7 +85,7 @@ def zero_velocity_errors(x0, mask, prefix, norm, seconds=2.0, fps=20.0):
     mean, std = norm
     truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
     held = torch.cat([truth[:, :prefix], truth[:, prefix - 1:prefix].expand(-1, truth.shape[1] - prefix, -1, -1)], dim=1)
-    return future_errors(held, x0, mask, prefix, norm, seconds, fps)
+    return future_errors(held, truth, mask, prefix, seconds, fps)
 
 
 def main(argv=None):
@@ -144,10 +143,12 @@ def main(argv=None):
             fail(path, why)
         baselines.append(tuple(round(v, 1) for v in zero_velocity_errors(x, mask, P, norm, a.seconds, cfg["fps"])))
         print("%-56s %12.1f %12.1f" % (os.path.basename(path), e, el), flush=True)
-    # the same windows for every model unless their frame counts differ
-    for path, b in zip(a.models, baselines) if len(set(baselines)) > 1 else [(None, baselines[0])]:
-        label = "zero velocity (last pose held)" + ("" if path is None else ": " + os.path.basename(path) + "'s windows")
-        print("%-56s %12.1f %12.1f" % ((label,) + b))
+    label = "zero velocity (last pose held)"
+    if len(set(baselines)) == 1:  # the same windows for every model unless their frame counts differ
+        print("%-56s %12.1f %12.1f" % ((label,) + baselines[0]))
+    else:
+        for path, b in zip(a.models, baselines):
+            print("%-56s %12.1f %12.1f" % (("%s: %s's windows" % (label, os.path.basename(path)),) + b))
 
 
 if __name__ == "__main__":
