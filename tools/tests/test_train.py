@@ -260,6 +260,28 @@ class EndToEnd(unittest.TestCase):
             self.assertGreater(diff, 1e-5)
 
 
+class GeometricFrom(unittest.TestCase):
+    def test_the_plain_mse_until_the_step_then_the_geometric_losses(self):
+        with tempfile.TemporaryDirectory() as d:
+            data = os.path.join(d, "c.npz")
+            synthetic_corpus(data)
+            small = tiny_run(data) + ["--warmup", "1", "--max-steps", "4", "-o", os.path.join(d, "m.safetensors")]
+            geometric = ["--vel-weight", "1", "--boundary-weight", "10", "--pos-weight", "1"]
+
+            def losses_of(extra):
+                log = os.path.join(d, "loss.csv")
+                with contextlib.redirect_stdout(io.StringIO()):
+                    train.main(small + extra + ["--log", log])
+                with open(log) as f:
+                    return [float(r.split(",")[2]) for r in f.read().splitlines()[1:]]
+
+            plain, always, later = losses_of([]), losses_of(geometric), losses_of(geometric + ["--geometric-from", "3"])
+            self.assertEqual(len(later), 4)
+            self.assertEqual(later[:2], plain[:2])  # the same data, noise and weights: bit for bit the plain run
+            self.assertNotEqual(always[0], plain[0])  # the geometric losses add to the loss ...
+            self.assertGreater(abs(later[2] - plain[2]), 1e-4)  # ... and count from step 3 on
+
+
 class Resume(unittest.TestCase):
     def test_resume_continues_the_checkpoint_and_bad_checkpoints_fail_in_one_line(self):
         with tempfile.TemporaryDirectory() as d:

@@ -181,6 +181,9 @@ def main(argv=None):
                     help="velocity loss: weight of the step from the last observed frame to the first predicted one")
     ap.add_argument("--pos-weight", type=float, default=0.0,
                     help="weight of the loss on the future's global joint positions in m^2 (MDM's geometric loss, with the trajectory; 0: off)")
+    ap.add_argument("--geometric-from", type=int, default=1, metavar="STEP",
+                    help="the velocity and position losses count from this step on (steps counted from 1, as in the log); "
+                    "before it the plain x0 MSE, within one schedule and optimiser")
     ap.add_argument("--ema", type=float, default=0.0, help="exponential moving average of the weights with this decay (0: off); "
                     "the average is what is validated and written")
     ap.add_argument("--bf16", action="store_true",
@@ -280,8 +283,10 @@ def main(argv=None):
         keep = torch.from_numpy((rng.random(a.batch) >= a.cond_mask_prob).astype(np.float32)).to(device)
         t = torch.from_numpy(rng.integers(0, 50, a.batch)).long().to(device)
         noise = torch.randn(x0.shape, device=device)
-        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight, a.vel_weight, a.prefix,
-                               a.boundary_weight, a.pos_weight, norm, bf16=a.bf16)
+        geometric = step + 1 >= a.geometric_from
+        loss, mse, vb = losses(model, diff, sched, x0, mask, te, keep, t, noise, a.lv, a.vb_weight, a.root_weight,
+                               a.vel_weight if geometric else 0.0, a.prefix, a.boundary_weight, a.pos_weight if geometric else 0.0, norm,
+                               bf16=a.bf16)
         for g in opt.param_groups:
             g["lr"] = learning_rate(a, step)
         opt.zero_grad(set_to_none=True)
