@@ -46,7 +46,6 @@ def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, sec
     forced = VARIANCE_FRACTION[variance]
     if forced is not None and not diff.learned_variance:
         raise ValueError("--variance %s needs a model with learned variance" % variance)
-    mean, std = norm
     dev = x0.device
     T = diff.T
     x = noise[0].to(dev)
@@ -60,9 +59,14 @@ def sampled_errors(model, diff, x0, mask, te, prefix, norm, noise, guidance, sec
                 out[..., diff.F:] = forced
             x, _, _ = diff.p_sample(out, x, t, noise[k + 1].to(dev))
     model.train(was_training)
-    joined = torch.cat([x0[:, :prefix], x[:, prefix:]], dim=1) * std + mean
-    truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
-    return future_errors(humanml_ref.recover_from_ric_torch(joined), truth, mask, prefix, seconds, fps)
+    joined = torch.cat([x0[:, :prefix], x[:, prefix:]], dim=1)
+    return future_errors(joints(joined, norm), joints(x0, norm), mask, prefix, seconds, fps)
+
+
+def joints(x, norm):
+    """Global joint positions [B,N,J,3] of normalised features x [B,N,F]."""
+    mean, std = norm
+    return humanml_ref.recover_from_ric_torch(x * std + mean)
 
 
 def future_errors(pred, truth, mask, prefix, seconds=2.0, fps=20.0):
@@ -82,8 +86,7 @@ def future_errors(pred, truth, mask, prefix, seconds=2.0, fps=20.0):
 
 def zero_velocity_errors(x0, mask, prefix, norm, seconds=2.0, fps=20.0):
     """The same scores for the last observed pose held: the reference a future has to beat."""
-    mean, std = norm
-    truth = humanml_ref.recover_from_ric_torch(x0 * std + mean)
+    truth = joints(x0, norm)
     held = torch.cat([truth[:, :prefix], truth[:, prefix - 1:prefix].expand(-1, truth.shape[1] - prefix, -1, -1)], dim=1)
     return future_errors(held, truth, mask, prefix, seconds, fps)
 
