@@ -296,8 +296,12 @@ class Resume(unittest.TestCase):
             printed = io.StringIO()
             with contextlib.redirect_stdout(printed):
                 # the schedule's learning rate is the arguments': a vanishing one keeps the checkpoint's weights
-                train.main(small + ["--max-steps", "4", "--lr", "1e-30", "--resume", ck, "--checkpoint", ck, "-o", out])
+                train.main(small + ["--max-steps", "4", "--lr", "1e-30", "--resume", ck, "--checkpoint", ck, "-o", out,
+                                    "--log", os.path.join(d, "resumed.csv")])
             self.assertIn("resumed from %s at step 2" % ck, printed.getvalue())
+            with open(os.path.join(d, "resumed.csv")) as f:  # a new log starts with its header, then steps 3 and 4
+                rows = [r.split(",")[0] for r in f.read().splitlines()]
+            self.assertEqual(rows, ["step", "3", "4"])
             at4 = torch.load(ck)
             self.assertEqual(at4["step"], 4)
             self.assertEqual(max(int(v["step"]) for v in at4["opt"]["state"].values()), 4)  # Adam's state carried on

@@ -236,9 +236,11 @@ def main(argv=None):
     opt = torch.optim.AdamW(model.parameters(), lr=a.lr, weight_decay=0.0)
     n_params = sum(p.numel() for p in model.parameters())
     print("training %s: %d parameters, %d train / %d val clips, device %s" % (a.name, n_params, len(train.clips), len(val.clips), device), flush=True)
-    log_file = open(a.log, "a" if a.resume else "w", newline="", buffering=1) if a.log else None
+    # A resumed run appends to its log; a new log (a resumed run logging elsewhere) starts with the header.
+    append = bool(a.resume and a.log and os.path.isfile(a.log) and os.path.getsize(a.log) > 0)
+    log_file = open(a.log, "a" if append else "w", newline="", buffering=1) if a.log else None
     log = csv.writer(log_file) if log_file else None
-    if log and not a.resume:
+    if log and not append:
         log.writerow(["step", "seconds", "loss", "mse", "vb", "val_mse", "val_position_m2", "val_sampled_mm", "val_sampled_local_mm"])
     vx, vm, vt = val.batch(64)
     vnoise = torch.randn(vx.shape, generator=torch.Generator().manual_seed(a.seed))
