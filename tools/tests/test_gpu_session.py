@@ -98,7 +98,11 @@ class Session(unittest.TestCase):
         self.assertGreater(int(last[0]), 6)  # the timed run went past the calibration
         self.assertLessEqual(int(last[0]), manifest["max_steps"])
         with open(os.path.join(self.out, "train.log"), encoding="utf-8") as f:
-            self.assertIn("--max-steps %d" % manifest["max_steps"], f.read())
+            text = f.read()
+        self.assertIn("--max-steps %d" % manifest["max_steps"], text)
+        # the x0 MSE alone for the first 60 % of the schedule, then the position loss (the shipped recipe)
+        self.assertIn("--geometric-from %d " % (int(manifest["max_steps"] * 0.6) + 1), text)
+        self.assertIn("--pos-weight 0.25", text)
 
     def test_a_damaged_part_fails_the_join_naming_it(self):
         self.assertEqual(self.result.returncode, 0, self.result.stdout)

@@ -31,11 +31,14 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 PART_BYTES = 15 * 1024 * 1024
 MAX_FILES = 8
 
-# The shipped recipe at the shipped size (docs/training.md): the larger network (latent 384, ff 768)
-# sampled worse futures on unseen clips at the same validation loss; `-- --latent 384 --ff 768` asks for it.
+# The shipped recipe at the shipped size (docs/training.md): the x0 MSE alone for the first 60 % of the
+# schedule, then the position loss at a quarter of the weight (POSITION_FROM). The larger network
+# (latent 384, ff 768) sampled worse futures on unseen clips at the same validation loss;
+# `-- --latent 384 --ff 768` asks for it.
 RECIPE = ["--latent", "256", "--ff", "512", "--layers", "4", "--heads", "4", "--batch", "128", "--lr", "4e-4", "--warmup", "200",
-          "--vel-weight", "1", "--boundary-weight", "10", "--ema", "0.999", "--pos-weight", "1", "--guidance", "1", "--bf16",
+          "--ema", "0.999", "--pos-weight", "0.25", "--guidance", "1", "--bf16",
           "--val-every", "200", "--val-sample-every", "1000", "--checkpoint-every", "1000"]
+POSITION_FROM = 0.6  # the shipped run: step 4,001 of 6,600
 TINY = ["--latent", "32", "--ff", "64", "--layers", "1", "--heads", "2", "--batch", "4", "--warmup", "2", "--val-every", "2"]
 
 
@@ -136,7 +139,9 @@ def run(a, extra):
     log(out, "calibration: %.3f s a step -> --max-steps %d for %.1f min" % (sps, steps, a.minutes))
 
     model = os.path.join(work, "model.safetensors")
+    # The calibration timed steps with the position loss on, the slower kind: the budget holds.
     train(["--data", features, "--max-steps", str(steps), "--minutes", "%.3f" % (a.minutes * 1.05), "--seed", str(a.seed),
+           "--geometric-from", str(int(steps * POSITION_FROM) + 1),
            "--checkpoint", os.path.join(work, "run.pt"), "--log", os.path.join(out, "loss.csv"), "-o", model] + recipe, extra, train_log)
     compare(a, out, features, model)
     parts = split_file(model, out, "model")
