@@ -4,8 +4,9 @@ over 50 steps) and the validation MSE; where the log has it (train.py since --po
 validation error of the future's global joint positions on a second axis. A resumed run appends to
 the log; the last row of a step wins.
 Several logs are stages of one model (a run, then fine-tuning with --init): they are drawn one after
-the other, steps and time counted on, with a line where each new stage starts. A run resumed with
-other losses is one log; --mark STEP=LABEL draws a labelled line where they changed.
+the other, steps and time counted on, with a line where each new stage starts. A log whose first
+step follows the previous log's last is a resumed run's (train.py --resume with a new --log) and
+continues it as it is; --mark STEP=LABEL draws a labelled line where, for example, its losses changed.
 
     /usr/bin/python3 tools/train/plot_loss.py /tmp/mdmp-train/loss.csv [stage2.csv ...] -o docs/images/training-loss.png
 """
@@ -51,9 +52,13 @@ def main(argv=None):
     parts, starts, s0, t0 = [], [], 0, 0.0
     for path in a.log:
         st, se, ms, v, vl, vp = read_log(path)
-        parts.append((st + s0, se + t0, ms, v, vl, vp))
-        starts.append(s0)
-        s0, t0 = s0 + st[-1], t0 + se[-1]
+        if parts and st[0] > parts[-1][0][-1]:
+            # a resumed run's log (train.py --resume --log NEW): its steps and seconds already count on
+            parts.append((st, se, ms, v, vl, vp))
+        else:
+            parts.append((st + s0, se + t0, ms, v, vl, vp))
+            starts.append(s0)
+        s0, t0 = parts[-1][0][-1], parts[-1][1][-1]
     step, sec, mse, vb, val, vpos = (np.concatenate(c) for c in zip(*parts))
     fig, ax = plt.subplots(figsize=(7, 3.6), dpi=110)
     for i, s in enumerate(starts[1:]):
