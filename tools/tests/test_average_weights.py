@@ -50,6 +50,7 @@ class AverageWeights(unittest.TestCase):
         ma, _, _ = mdmp_ref.load_model(self.a)
         mb, _, _ = mdmp_ref.load_model(self.b)
         pa, pb = dict(ma.named_parameters()), dict(mb.named_parameters())
+        first = ma.model_tensors()
         self.assertGreater(len(pa), 10)
         # Independent of the tool: torch's parameters of both models, summed in float64.
         avg = mdmp_ref.load_model(self.a)[0]
@@ -60,7 +61,7 @@ class AverageWeights(unittest.TestCase):
         self.assertEqual(set(got) - {"normalization.mean", "normalization.std"}, set(want))
         for name, arr in want.items():
             np.testing.assert_array_equal(got[name], arr, err_msg=name)
-        differs = [n for n in want if n != "sequence_pos_encoder.pe" and not np.array_equal(got[n], mdmp_format.read_model(self.a)[1][n])]
+        differs = [n for n in want if n != "sequence_pos_encoder.pe" and not np.array_equal(got[n], first[n])]
         self.assertGreater(len(differs), 10)
         np.testing.assert_array_equal(got["normalization.mean"], self.mean)
         self.assertEqual(config["name"], "a")  # the first file's config
