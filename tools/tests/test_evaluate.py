@@ -73,6 +73,10 @@ class Windows(unittest.TestCase):
         self.assertEqual(r["mpjpe_mm"]["zero_velocity"]["0.5"][1], 2)  # both test clips scored
         self.assertTrue(np.isfinite(r["mpjpe_mm"]["model_text"]["0.5"][0]))
         self.local = r["mpjpe_mm"]["zero_velocity_local"]["0.5"][0]
+        m = r["mpjpe_mm"]
+        self.assertEqual(sorted(m["model_text"]), ["0.5", "1.0"])  # the horizons a 24-frame future reaches
+        self.assertAlmostEqual(r["each_future_over_zero_velocity"],
+                               np.mean([m["model_text"][h][0] / m["zero_velocity"][h][0] for h in ("0.5", "1.0")]), places=6)
         return r["mpjpe_mm"]["zero_velocity"]["0.5"][0]
 
     def clip(self, k, start):

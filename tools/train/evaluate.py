@@ -163,9 +163,14 @@ def main(argv=None):
     if boundary:
         print("boundary step (frame %d to %d, mean over joints, windows and repetitions): predicted %.1f mm, ground truth %.1f mm, ratio %.2f"
               % (P - 1, P, boundary["pred_mm"], boundary["gt_mm"], boundary["ratio"]))
+    # The model-selection criterion of docs/training.md: each future's error relative to holding the last pose, mean over the horizons.
+    ratios = [table["model_text"][h][0] / table["zero_velocity"][h][0] for h in table["model_text"] if table["zero_velocity"][h][0] > 0]
+    criterion = float(np.mean(ratios)) if ratios else float("nan")
+    print("each future / zero velocity, mean over %d horizons: %.3f" % (len(ratios), criterion))
     if a.json:
         with open(a.json, "w") as f:
-            json.dump({"model": a.model, "split": a.split, "guidance": cfg["guidance"] if a.guidance < 0 else a.guidance, "boundary_step": boundary, "prefix_fade": a.prefix_fade, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
+            json.dump({"model": a.model, "split": a.split, "guidance": cfg["guidance"] if a.guidance < 0 else a.guidance, "boundary_step": boundary,
+                       "each_future_over_zero_velocity": criterion, "prefix_fade": a.prefix_fade, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
                        "engine": "mdmp" if a.engine else "pytorch", "seconds": round(time.time() - t0), "mpjpe_mm": table}, f, indent=1)
 
 
