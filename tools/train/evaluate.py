@@ -168,10 +168,11 @@ def main(argv=None):
     criterion = float(np.mean(ratios)) if ratios else float("nan")
     print("each future / zero velocity, mean over %d horizons: %.3f" % (len(ratios), criterion))
     if a.json:
-        with open(a.json, "w") as f:
+        with open(a.json + ".tmp", "w") as f:  # renamed when complete
             json.dump({"model": a.model, "split": a.split, "guidance": cfg["guidance"] if a.guidance < 0 else a.guidance, "boundary_step": boundary,
                        "each_future_over_zero_velocity": criterion, "prefix_fade": a.prefix_fade, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
                        "engine": "mdmp" if a.engine else "pytorch", "seconds": round(time.time() - t0), "mpjpe_mm": table}, f, indent=1)
+        os.replace(a.json + ".tmp", a.json)
 
 
 if __name__ == "__main__":
