@@ -3,6 +3,7 @@ tiny end-to-end run on synthetic features that is then fine-tuned with --init.""
 
 import contextlib
 import io
+import json
 import os
 import sys
 import tempfile
@@ -226,6 +227,49 @@ class Mirror(unittest.TestCase):
         b = humanml_ref.recover_from_ric_np(humanml_ref.features_from_positions(m))
         np.testing.assert_allclose(prepare_cmu22.mirrored(a), b, atol=1e-5)
         self.assertEqual(prepare_cmu22.mirrored_text("veer left, then Right"), "veer right, then Left")
+
+
+class Speed(unittest.TestCase):
+    def test_resampling_keeps_frames_and_scales_velocities(self):
+        import prepare_cmu22
+        rng = np.random.default_rng(3)
+        clip = rng.standard_normal((41, 22, 3)).astype(np.float32)
+        np.testing.assert_array_equal(prepare_cmu22.resampled(clip, 1.0), clip)
+        np.testing.assert_array_equal(prepare_cmu22.resampled(clip, 2.0), clip[::2])
+        slow = prepare_cmu22.resampled(clip, 0.5)
+        self.assertEqual(len(slow), 81)
+        np.testing.assert_array_equal(slow[::2], clip)
+        np.testing.assert_allclose(slow[1::2], (clip[:-1] + clip[1:]) / 2, atol=1e-6)
+        # A joint moving at constant velocity moves 1.25x as far per frame, ending inside the clip.
+        line = (np.arange(41, dtype=np.float32)[:, None, None] * np.array([0.01, 0, 0.02], np.float32)).repeat(22, 1)
+        fast = prepare_cmu22.resampled(line, 1.25)
+        self.assertEqual(len(fast), 33)
+        np.testing.assert_allclose(np.diff(fast, axis=0), 1.25 * np.diff(line, axis=0)[:32], atol=1e-6)
+        with self.assertRaises(ValueError):
+            prepare_cmu22.resampled(clip, 0.0)
+
+    def test_speeds_add_train_clips_only(self):
+        import prepare_cmu22
+        from test_pack_corpus import make_corpus
+        with tempfile.TemporaryDirectory() as t:
+            make_corpus(t, steps_mm=10, clips=(60, 70))
+            with open(os.path.join(t, "index.json"), encoding="utf-8") as f:
+                index = json.load(f)
+            index[1]["split"] = "val"
+            with open(os.path.join(t, "index.json"), "w", encoding="utf-8") as f:
+                json.dump(index, f)
+            out = os.path.join(t, "f.npz")
+            with contextlib.redirect_stdout(io.StringIO()):
+                prepare_cmu22.main(["--corpus", t, "--mirror", "--speeds", "0.8,1.25", "-o", out])
+            with np.load(out) as z:
+                ids, split, off = list(z["id"]), list(z["split"]), z["offsets"]
+            self.assertEqual(ids, ["c0", "c0_M", "c0_S0.8", "c0_M_S0.8", "c0_S1.25", "c0_M_S1.25", "c1"])
+            self.assertEqual(split, ["train"] * 6 + ["val"])
+            # features have one frame fewer than positions: 60 frames at 0.8x -> 74, at 1.25x -> 48
+            self.assertEqual(list(np.diff(off)), [59, 59, 73, 73, 47, 47, 69])
+            for bad in ("0.8,x", "0"):
+                with self.assertRaises(SystemExit), contextlib.redirect_stderr(io.StringIO()):
+                    prepare_cmu22.main(["--corpus", t, "--speeds", bad, "-o", out])
 
 
 class EndToEnd(unittest.TestCase):

@@ -7,7 +7,9 @@ train split (HumanML3D's cal_mean_variance: the std of each feature group replac
 
 With --mirror every train clip is added a second time mirrored left/right (x negated, left and right
 joints swapped, "left" and "right" swapped in its text; id + "_M"), as HumanML3D mirrors its clips.
-Mean/Std then cover both, as HumanML3D's do.
+Mean/Std then cover both, as HumanML3D's do. With --speeds 0.8,1.25 every train clip (and its
+mirror image) is added once more per factor, played that much faster (the joints resampled in time,
+linearly; id + "_S0.8"), its text unchanged; Mean/Std cover these too.
 
 Output (np.savez): features float32 [sum(T_k - 1), 263], offsets int64 [n + 1], split, text, id
 (unicode [n]), mean, std float32 [263].
@@ -46,6 +48,18 @@ def mirrored(clip):
     return m
 
 
+def resampled(clip, speed):
+    """The clip played `speed` times as fast at the same frame rate: frame i shows the original at
+    time i * speed, the joints interpolated linearly. [T, 22, 3] -> [1 + floor((T - 1) / speed), 22, 3]."""
+    if not speed > 0:
+        raise ValueError("speed must be > 0, got %r" % speed)
+    t = np.arange(int(np.floor((len(clip) - 1) / speed + 1e-9)) + 1) * speed
+    i = np.minimum(np.floor(t).astype(np.int64), len(clip) - 1)
+    j = np.minimum(i + 1, len(clip) - 1)
+    w = (t - i).astype(clip.dtype)[:, None, None]
+    return clip[i] * (1 - w) + clip[j] * w
+
+
 def mirrored_text(text):
     swap = {"left": "right", "right": "left", "Left": "Right", "Right": "Left", "LEFT": "RIGHT", "RIGHT": "LEFT"}
     return re.sub(r"left|right|Left|Right|LEFT|RIGHT", lambda w: swap[w.group(0)], text)
@@ -56,6 +70,7 @@ def main(argv=None):
     ap.add_argument("--corpus", default=os.path.join(HERE, "..", "..", "..", "shared", "data", "cmu22"))
     ap.add_argument("-o", "--out", required=True)
     ap.add_argument("--mirror", action="store_true", help="add every train clip mirrored left/right")
+    ap.add_argument("--speeds", default="", help="comma-separated speed factors: add every train clip played that much faster")
     ap.add_argument("--limit", type=int, default=0, help="first N clips only (smoke tests)")
     a = ap.parse_args(argv)
     try:
@@ -65,24 +80,31 @@ def main(argv=None):
     except OSError as e:
         sys.exit("prepare_cmu22: error: %s" % e)
     pos, off = d["positions_mm"], d["clip_offsets"]
+    try:
+        speeds = [float(v) for v in a.speeds.split(",") if v.strip()]
+    except ValueError:
+        sys.exit("prepare_cmu22: error: --speeds: not a comma-separated list of numbers: %r" % a.speeds)
+    if any(not (0.25 <= v <= 4) for v in speeds):
+        sys.exit("prepare_cmu22: error: --speeds: every factor must be in [0.25, 4], got %r" % a.speeds)
     feats, offsets, split, text, ids = [], [0], [], [], []
     t0 = time.time()
     n = len(index) if not a.limit else min(a.limit, len(index))
     for k in range(n):
         clip = pos[off[k]:off[k + 1]].astype(np.float32) / 1000.0
-        f = humanml_ref.features_from_positions(clip).astype(np.float32)
-        feats.append(f)
-        offsets.append(offsets[-1] + len(f))
-        split.append(index[k]["split"])
-        text.append(index[k]["text"])
-        ids.append(index[k]["id"])
-        if a.mirror and index[k]["split"] == "train":
-            f = humanml_ref.features_from_positions(mirrored(clip)).astype(np.float32)
+        variants = [(clip, index[k]["text"], index[k]["id"])]
+        if index[k]["split"] == "train":
+            if a.mirror:
+                variants.append((mirrored(clip), mirrored_text(index[k]["text"]), index[k]["id"] + "_M"))
+            variants += [(resampled(c, v), tx, i + "_S%g" % v) for v in speeds for c, tx, i in list(variants)]
+        for c, tx, i in variants:
+            if len(c) < 2:
+                continue
+            f = humanml_ref.features_from_positions(c).astype(np.float32)
             feats.append(f)
             offsets.append(offsets[-1] + len(f))
-            split.append("train")
-            text.append(mirrored_text(index[k]["text"]))
-            ids.append(index[k]["id"] + "_M")
+            split.append(index[k]["split"])
+            text.append(tx)
+            ids.append(i)
     features = np.concatenate(feats)
     train = np.concatenate([f for f, s in zip(feats, split) if s == "train"] or [features])
     mean = train.mean(axis=0).astype(np.float32)
