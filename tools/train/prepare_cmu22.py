@@ -95,10 +95,10 @@ def main(argv=None):
         if index[k]["split"] == "train":
             if a.mirror:
                 variants.append((mirrored(clip), mirrored_text(index[k]["text"]), index[k]["id"] + "_M"))
-            variants += [(resampled(c, v), tx, i + "_S%g" % v) for v in speeds for c, tx, i in list(variants)]
+            unscaled = list(variants)
+            copies = [(resampled(c, v), tx, i + "_S%g" % v) for v in speeds for c, tx, i in unscaled]
+            variants += [cp for cp in copies if len(cp[0]) >= 2]  # a copy of a 2-frame clip played faster has 1
         for c, tx, i in variants:
-            if len(c) < 2:
-                continue
             f = humanml_ref.features_from_positions(c).astype(np.float32)
             feats.append(f)
             offsets.append(offsets[-1] + len(f))
