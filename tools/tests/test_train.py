@@ -162,6 +162,27 @@ class Arguments(unittest.TestCase):
         self.assertEqual(e.exception.code, 2)
         self.assertIn("give one of them", err.getvalue())
 
+    def test_dropout_out_of_range_is_a_usage_error(self):
+        for bad in ("1", "-0.1"):
+            err = io.StringIO()
+            with contextlib.redirect_stderr(err), self.assertRaises(SystemExit) as e:
+                train.main(["--data", "none.npz", "-o", "none.safetensors", "--dropout", bad])
+            self.assertEqual(e.exception.code, 2)
+            self.assertIn("--dropout: must be in [0, 1)", err.getvalue())
+
+
+class Dropout(unittest.TestCase):
+    def test_every_dropout_layer_takes_the_rate_and_the_weights_do_not_change(self):
+        cfg = _common.tiny()
+        a, b = mdmp_ref.build_model(cfg, seed=3), mdmp_ref.build_model(cfg, seed=3, dropout=0.3)
+        rates = [m.p for m in b.modules() if isinstance(m, torch.nn.Dropout)]
+        self.assertEqual(len(rates), 1 + 3 * cfg["num_layers"])  # the positional encoding, 3 per layer
+        self.assertEqual(set(rates), {0.3})
+        self.assertEqual({m.p for m in a.modules() if isinstance(m, torch.nn.Dropout)}, {0.1})
+        for (ka, va), (kb, vb) in zip(a.state_dict().items(), b.state_dict().items()):
+            self.assertEqual(ka, kb)
+            self.assertTrue(torch.equal(va, vb), ka)
+
 
 def synthetic_corpus(path, clips=6, frames=40):
     rng = np.random.default_rng(0)

@@ -160,6 +160,7 @@ def main(argv=None):
     ap.add_argument("--vb-weight", type=float, default=-1.0,
                     help="weight of the variational term per step; default T/1000 (= the paper's 0.001 on the summed bound)")
     ap.add_argument("--warmup", type=int, default=200)
+    ap.add_argument("--dropout", type=float, default=0.1, help="dropout of the positional encoding and the transformer layers (upstream: 0.1)")
     ap.add_argument("--cond-mask-prob", type=float, default=0.1)
     ap.add_argument("--guidance", type=float, default=2.5)
     ap.add_argument("--seed", type=int, default=10)
@@ -192,6 +193,8 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if sum(bool(x) for x in (a.resume, a.init, a.init_model)) > 1:
         ap.error("--resume continues a run, --init and --init-model start a new one from weights: give one of them")
+    if not 0.0 <= a.dropout < 1.0:
+        ap.error("--dropout: must be in [0, 1), got %g" % a.dropout)
     if a.vb_weight < 0:
         a.vb_weight = 50 / 1000.0
 
@@ -218,14 +221,14 @@ def main(argv=None):
     train = Windows(data, "train", a.frames, a.prefix + 10, encoder, rng)
     val = Windows(data, "val", a.frames, a.prefix + 10, encoder, np.random.default_rng(a.seed + 1))
     config = make_config(a)
-    model = mdmp_ref.build_model(config, seed=a.seed).to(device)
+    model = mdmp_ref.build_model(config, seed=a.seed, dropout=a.dropout).to(device)
     if init_tensors is not None:
         model.load_tensors(init_tensors)
         print("initialised from %s (weights and normalisation)" % a.init_model, flush=True)
     model.train()
     ema = None
     if a.ema > 0:
-        ema = mdmp_ref.build_model(config, seed=a.seed).to(device)
+        ema = mdmp_ref.build_model(config, seed=a.seed, dropout=a.dropout).to(device)
         ema.load_state_dict(model.state_dict())
         ema.eval()
         for p in ema.parameters():
