@@ -249,9 +249,10 @@ class MDMPRef(nn.Module):
 
 def build_model(config, pe_rows=None, seed=None, perturb=False, dropout=0.1):
     """Build a model from a config dict with random weights (torch default inits; GCN uniform
-    +-1/sqrt(out) as upstream). ``dropout`` acts in train mode only (upstream: 0.1). With ``perturb`` every parameter that the default init sets to
-    a constant (attention/linear biases that start at 0, LayerNorm weights/biases) gets a small
-    random offset, so golden data exercises them."""
+    +-1/sqrt(out) as upstream). ``dropout`` acts in train mode only (upstream: 0.1). With
+    ``perturb`` every parameter that the default init sets to a constant (attention/linear biases
+    that start at 0, LayerNorm weights/biases) gets a small random offset, so golden data
+    exercises them."""
     if seed is not None:
         torch.manual_seed(seed)
     model = MDMPRef(config, pe_rows=pe_rows, dropout=dropout)
