@@ -37,13 +37,15 @@ def corpus(path):
     return feats, np.concatenate([[0], np.cumsum(lengths)])
 
 
-def zero_velocity_mm(window, local=False):
+def zero_velocity_mm(window, local=False, aligned=False):
     """MPJPE of holding the last observed pose, 0.5 s (10 frames) after the first predicted frame;
-    local: both poses relative to their pelvis."""
+    local: both poses relative to their pelvis; aligned: the held pose also turned to face as the truth."""
     xyz = humanml_ref.recover_from_ric_np(window)
     a, b = xyz[P + 10], xyz[P - 1]
     if local:
         a, b = a - a[0], b - b[0]
+    if aligned:
+        b = evaluate.yaw_aligned(b[None, None], a[None])[0, 0]
     return 1000 * np.linalg.norm(a - b, axis=-1).mean()
 
 
@@ -74,6 +76,9 @@ class Windows(unittest.TestCase):
         self.assertTrue(np.isfinite(r["mpjpe_mm"]["model_text"]["0.5"][0]))
         self.local = r["mpjpe_mm"]["zero_velocity_local"]["0.5"][0]
         m = r["mpjpe_mm"]
+        self.aligned = m["zero_velocity_aligned"]["0.5"][0]
+        for key in ("zero_velocity", "constant_velocity", "model_text"):
+            self.assertEqual(sorted(m[key + "_aligned"]), sorted(m[key + "_local"]))
         self.assertEqual(sorted(m["model_text"]), ["0.5", "1.0"])  # the horizons a 24-frame future reaches
         self.assertAlmostEqual(r["each_future_over_zero_velocity"],
                                np.mean([m["model_text"][h][0] / m["zero_velocity"][h][0] for h in ("0.5", "1.0")]), places=6)
@@ -87,6 +92,9 @@ class Windows(unittest.TestCase):
         self.assertAlmostEqual(self.evaluate("first"), want, places=2)
         local = np.mean([zero_velocity_mm(self.clip(4, 0), True), zero_velocity_mm(self.clip(5, 0), True)])
         self.assertAlmostEqual(self.local, local, places=2)
+        aligned = np.mean([zero_velocity_mm(self.clip(4, 0), True, True), zero_velocity_mm(self.clip(5, 0), True, True)])
+        self.assertAlmostEqual(self.aligned, aligned, places=2)
+        self.assertNotAlmostEqual(self.aligned, self.local, places=1)
 
     def test_random_window_is_one_of_the_long_clip(self):
         got = self.evaluate("random")
@@ -95,6 +103,31 @@ class Windows(unittest.TestCase):
         self.assertEqual(len(starts), 1)
         self.assertNotEqual(starts[0], 0)
         self.assertEqual(self.evaluate("random"), got)  # seeded: the same window every run
+
+
+class YawAligned(unittest.TestCase):
+    def test_undoes_a_turn_about_the_vertical_axis(self):
+        rng = np.random.default_rng(3)
+        gt = rng.standard_normal((5, 22, 3))
+        angles = np.array([0.0, 0.4, -1.2, 2.9, -3.1])
+        c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+        turned = gt.copy()
+        turned[..., 0], turned[..., 2] = c * gt[..., 0] - s * gt[..., 2], s * gt[..., 0] + c * gt[..., 2]
+        turned += np.array([1.0, 0.2, -2.0])   # and moved: the pelvis comes off first
+        got = evaluate.yaw_aligned(turned[None], gt)[0]
+        np.testing.assert_allclose(got, gt - gt[:, :1], atol=1e-9)
+
+    def test_is_the_best_turn(self):
+        rng = np.random.default_rng(4)
+        pred, gt = rng.standard_normal((3, 4, 22, 3)), rng.standard_normal((4, 22, 3))
+        def sq(x):  # squared error over the joints, [3, 4]
+            return ((x - (gt - gt[:, :1])) ** 2).sum((-1, -2))
+        best = sq(evaluate.yaw_aligned(pred, gt))
+        p = pred - pred[..., :1, :]
+        for a in np.linspace(-np.pi, np.pi, 73):  # no turn on a grid fits better (least squares)
+            q = p.copy()
+            q[..., 0], q[..., 2] = np.cos(a) * p[..., 0] + np.sin(a) * p[..., 2], -np.sin(a) * p[..., 0] + np.cos(a) * p[..., 2]
+            self.assertTrue(np.all(best <= sq(q) + 1e-9))
 
 
 if __name__ == "__main__":

@@ -10,6 +10,9 @@ window still has ground truth. Baselines: zero velocity (the last observed pose 
 velocity (the last observed velocity of every joint continued). Ablation: motion + text (guidance)
 vs motion only (text masked). Local columns (`*_local`): the same with the pelvis subtracted from
 every frame of prediction and ground truth, the error of the body's pose without its trajectory.
+Aligned columns (`*_aligned`): the local poses with each predicted frame also turned about the vertical
+axis to face as the ground truth's frame does (the best such turn), the error of the articulation
+without the facing direction; local minus aligned is what the facing costs.
 
 With --engine build/app/mdmp the predictions come from `mdmp predict` (about 3x faster than the PyTorch
 reference, the same numbers up to float rounding); by default every future starts from the observed
@@ -54,6 +57,19 @@ def root_relative(xyz):
     return xyz - xyz[..., :1, :]
 
 
+def yaw_aligned(pred, gt):
+    """Root-relative pred [..., N, J, 3] turned about the vertical (y) axis, frame by frame, to fit the
+    root-relative gt [N, J, 3] in least squares: the angle maximising sum_j gt_j . R(angle) pred_j."""
+    p, g = root_relative(np.asarray(pred, np.float64)), root_relative(np.asarray(gt, np.float64))
+    a = (g[..., 0] * p[..., 0] + g[..., 2] * p[..., 2]).sum(-1)
+    b = (g[..., 0] * p[..., 2] - g[..., 2] * p[..., 0]).sum(-1)
+    c, s = np.cos(np.arctan2(b, a))[..., None], np.sin(np.arctan2(b, a))[..., None]
+    out = p.copy()
+    out[..., 0] = c * p[..., 0] + s * p[..., 2]
+    out[..., 2] = -s * p[..., 0] + c * p[..., 2]
+    return out
+
+
 def summary(acc):
     return {("%.1f" % h): (float(np.mean(v)), len(v)) for h, v in sorted(acc.items())}
 
@@ -94,13 +110,17 @@ def main(argv=None):
     # model_*: mean over repetitions (upstream's MPJPE); model_text_mean_pose: the MPJPE of the mean pose
     # over repetitions; model_text_best: per horizon the best repetition (an oracle, for reference).
     res = {"zero_velocity": {}, "constant_velocity": {}, "model_text": {}, "model_motion_only": {}, "model_text_mean_pose": {}, "model_text_best": {},
-           "zero_velocity_local": {}, "constant_velocity_local": {}, "model_text_local": {}}
+           "zero_velocity_local": {}, "constant_velocity_local": {}, "model_text_local": {},
+           "zero_velocity_aligned": {}, "constant_velocity_aligned": {}, "model_text_aligned": {}}
 
     def score(key, pred, gt, local=False):
-        """Global MPJPE by horizon into res[key]; with local also the root-relative one into res[key_local]."""
+        """Global MPJPE by horizon into res[key]; with local also the root-relative one into res[key_local]
+        and the facing-aligned one into res[key_aligned]."""
         accumulate(res[key], *humanml_ref.mpjpe_by_horizon(pred, gt, P, 20, HORIZONS))
         if local:
             accumulate(res[key + "_local"], *humanml_ref.mpjpe_by_horizon(root_relative(pred), root_relative(gt), P, 20, HORIZONS))
+            G = min(len(gt), pred.shape[1])
+            accumulate(res[key + "_aligned"], *humanml_ref.mpjpe_by_horizon(yaw_aligned(pred[:, :G], gt[:G]), root_relative(gt), P, 20, HORIZONS))
 
     steps_pred, steps_gt = [], []
     t0 = time.time()
@@ -154,7 +174,8 @@ def main(argv=None):
     table = {k: summary(v) for k, v in res.items() if v}
     short = {"zero_velocity": "zero-vel", "constant_velocity": "const-vel", "model_text": "text", "model_motion_only": "no-text",
              "model_text_mean_pose": "mean-pose", "model_text_best": "best-of-R",
-             "zero_velocity_local": "zero/local", "constant_velocity_local": "const/local", "model_text_local": "text/local"}
+             "zero_velocity_local": "zero/local", "constant_velocity_local": "const/local", "model_text_local": "text/local",
+             "zero_velocity_aligned": "zero/align", "constant_velocity_aligned": "const/align", "model_text_aligned": "text/align"}
     print("horizon  " + "  ".join("%9s" % short[k] for k in table) + "   clips")
     for h in sorted({h for v in table.values() for h in v}, key=float):
         print("%5s s  " % h + "  ".join("%9.1f" % table[k].get(h, (float("nan"), 0))[0] for k in table) + "   %5d" % table["zero_velocity"][h][1])
