@@ -104,6 +104,42 @@ class Windows(unittest.TestCase):
         self.assertNotEqual(starts[0], 0)
         self.assertEqual(self.evaluate("random"), got)  # seeded: the same window every run
 
+    def test_text_effect_is_the_paired_difference(self):
+        out = os.path.join(self.dir.name, "ablation.json")
+        with contextlib.redirect_stdout(io.StringIO()):
+            evaluate.main(["--model", self.model, "--data", self.data, "--reps", "2", "--json", out])
+        with open(out) as f:
+            r = json.load(f)
+        m, e = r["mpjpe_mm"], r["text_minus_no_text_mm"]
+        self.assertEqual(sorted(e), sorted(m["model_text"]))
+        for h, (mean, lo, hi) in e.items():
+            self.assertAlmostEqual(mean, m["model_text"][h][0] - m["model_motion_only"][h][0], places=6)
+            self.assertLessEqual(lo, mean + 1e-9)
+            self.assertLessEqual(mean, hi + 1e-9)
+        self.assertNotEqual(e["0.5"][0], 0.0)  # the text changes the futures
+
+
+class PairedDifference(unittest.TestCase):
+    def test_a_constant_shift_has_no_spread(self):
+        b = {0.5: [100.0, 250.0, 80.0], 1.0: [300.0, 120.0]}
+        a = {h: [x + 3.0 for x in v] for h, v in b.items()}
+        for h, v in evaluate.paired_difference(a, b).items():
+            np.testing.assert_allclose(v, [3.0, 3.0, 3.0])
+
+    def test_interval_covers_the_mean_and_narrows_with_clips(self):
+        rng = np.random.default_rng(5)
+        widths = []
+        for n in (20, 2000):
+            b = {0.5: list(rng.uniform(100, 300, n))}
+            a = {0.5: [x + rng.normal(2.0, 10.0) for x in b[0.5]]}
+            mean, lo, hi = evaluate.paired_difference(a, b)["0.5"]
+            self.assertLess(lo, mean)
+            self.assertLess(mean, hi)
+            widths.append(hi - lo)
+        self.assertLess(widths[1], widths[0] / 5)   # about sqrt(100) = 10x narrower
+        self.assertLess(lo, 2.0)
+        self.assertLess(2.0, hi)
+
 
 class YawAligned(unittest.TestCase):
     def test_undoes_a_turn_about_the_vertical_axis(self):

@@ -13,6 +13,9 @@ every frame of prediction and ground truth, the error of the body's pose without
 Aligned columns (`*_aligned`): the local poses with each predicted frame also turned about the vertical
 axis to face as the ground truth's frame does (the best such turn), the error of the articulation
 without the facing direction; local minus aligned is what the facing costs.
+The text's effect: per horizon, text minus no text over the clips (the same window and noise seed in
+both) with a 95 % bootstrap interval over the clips, which says whether it is more than which clips
+were drawn.
 
 With --engine build/app/mdmp the predictions come from `mdmp predict` (about 3x faster than the PyTorch
 reference, the same numbers up to float rounding); by default every future starts from the observed
@@ -67,6 +70,18 @@ def yaw_aligned(pred, gt):
     out = p.copy()
     out[..., 0] = c * p[..., 0] + s * p[..., 2]
     out[..., 2] = -s * p[..., 0] + c * p[..., 2]
+    return out
+
+
+def paired_difference(a, b, seed=0, resamples=2000):
+    """Per horizon: the mean over clips of a - b (mm; the same clips and seeds in both) and its 95 %
+    bootstrap interval over clips, as [mean, low, high]."""
+    rng = np.random.default_rng(seed)
+    out = {}
+    for h in sorted(set(a) & set(b)):
+        d = np.asarray(a[h]) - np.asarray(b[h])
+        means = d[rng.integers(0, len(d), (resamples, len(d)))].mean(1)
+        out["%.1f" % h] = [float(d.mean()), float(np.percentile(means, 2.5)), float(np.percentile(means, 97.5))]
     return out
 
 
@@ -184,6 +199,11 @@ def main(argv=None):
     if boundary:
         print("boundary step (frame %d to %d, mean over joints, windows and repetitions): predicted %.1f mm, ground truth %.1f mm, ratio %.2f"
               % (P - 1, P, boundary["pred_mm"], boundary["gt_mm"], boundary["ratio"]))
+    # Is the text's effect more than which clips were drawn? Paired by clip: the same window and noise seed.
+    text_effect = paired_difference(res["model_text"], res["model_motion_only"]) if res["model_motion_only"] else {}
+    if text_effect:
+        print("text - no text (mm, mean over clips, 95 % bootstrap interval): " +
+              ", ".join("%s s %+.1f [%+.1f, %+.1f]" % (h, *v) for h, v in text_effect.items()))
     # The model-selection criterion of docs/training.md: each future's error relative to holding the last pose, mean over the horizons.
     ratios = [table["model_text"][h][0] / table["zero_velocity"][h][0] for h in table["model_text"] if table["zero_velocity"][h][0] > 0]
     criterion = float(np.mean(ratios)) if ratios else float("nan")
@@ -191,7 +211,8 @@ def main(argv=None):
     if a.json:
         with open(a.json + ".tmp", "w") as f:  # renamed when complete
             json.dump({"model": a.model, "split": a.split, "guidance": cfg["guidance"] if a.guidance < 0 else a.guidance, "boundary_step": boundary,
-                       "each_future_over_zero_velocity": criterion, "prefix_fade": a.prefix_fade, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
+                       "each_future_over_zero_velocity": criterion,
+                       "text_minus_no_text_mm": text_effect, "prefix_fade": a.prefix_fade, "clips": len(clips), "window": a.window, "reps": a.reps, "prefix": "reconstructed" if a.reconstructed_prefix else "observed",
                        "engine": "mdmp" if a.engine else "pytorch", "seconds": round(time.time() - t0), "mpjpe_mm": table}, f, indent=1)
         os.replace(a.json + ".tmp", a.json)
 
