@@ -93,6 +93,8 @@ install(TARGETS mdmp RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(FILES assets/desktop/mdmp-studio.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
 install(FILES assets/desktop/mdmp-studio.svg DESTINATION ${CMAKE_INSTALL_DATADIR}/icons/hicolor/scalable/apps)
 install(FILES README.md assets/models/mdmp-cmu22-small.md assets/text/NOTICE.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The built-in model's zone calibration, for --calibration (the model card).
+install(FILES assets/models/mdmp-cmu22-small.zones.json DESTINATION ${CMAKE_INSTALL_DATADIR}/mdmp-studio)
 
 set(CPACK_PACKAGE_NAME mdmp-studio)
 set(CPACK_PACKAGE_VENDOR "MDMP Studio")

@@ -1,8 +1,10 @@
 // The shipped model (assets/models/mdmp-cmu22-small.safetensors): it loads, names its text encoder,
 // and its prediction on a fixed prefix, text and seed matches the PyTorch reference stored by
-// tools/reference/make_shipped_reference.py (same seeded noise, re-implemented in noise_ref.py).
+// tools/reference/make_shipped_reference.py (same seeded noise, re-implemented in noise_ref.py); its
+// zone calibration (assets/models/mdmp-cmu22-small.zones.json) is for this model.
 #include "engine/diffusion/sampler.h"
 #include "engine/core/sha256.h"
+#include "engine/evaluation/calibration.h"
 #include "engine/prediction/text-encoder.h"
 #include "tests/test-util.h"
 
@@ -73,4 +75,22 @@ TEST(ShippedModel, PredictionMatchesStoredReference) {
     EXPECT_GT(scale, 0.1f) << "the reference holds a real motion";
     // 50 free-running guided steps of a trained model, float32 on both sides.
     EXPECT_LE(worst, 2e-4f) << "max |C++ - PyTorch| over " << R << " reps x " << frames.size() << " frames (normalised features)";
+}
+
+TEST(ShippedModel, ZoneCalibrationIsForThisModel) {
+    const std::string path = std::string(MDMP_ASSETS_DIR) + "/models/mdmp-cmu22-small.zones.json";
+    const zone_calibration z = read_zone_calibration(path);
+    const mdmp_model m = load_model(shipped);
+    EXPECT_EQ(z.model, m.config.name);
+    EXPECT_EQ(z.config_hash, sha256_hex(m.config_text)) << "recalibrate: mdmp eval --data cmu22:val --calibrate (the model card)";
+    EXPECT_EQ(z.calibrated_on, "cmu22:val");
+    EXPECT_EQ(z.items, 132) << "the whole validation split";
+    EXPECT_DOUBLE_EQ(z.target, 0.9);
+    ASSERT_EQ(z.horizons_s.size(), 11u);
+    EXPECT_FLOAT_EQ(z.horizons_s.front(), 0.5f);
+    EXPECT_FLOAT_EQ(z.horizons_s.back(), 5.5f);
+    ASSERT_EQ(z.groups.size(), default_joint_groups().size());
+    for (const auto & g : z.scale)
+        for (double k : g) EXPECT_TRUE(std::isfinite(k) && k > 0) << k;
+    EXPECT_EQ(z.label(), "90 % zone (calibrated on cmu22:val)");
 }
