@@ -414,10 +414,11 @@ scene frame_scene(const clip & c, const scene_options & opt, int frame) {
         who += "   grey: observed";
         s.texts.push_back({who, text_anchor::bottom_left, 0, px * 0.75f});
         if (opt.zones != zone_stat::none) {
+            // A calibrated zone is named by what it holds ("90 % zone (calibrated on ...)"), a k-sigma one by its radius.
             const std::string stat = opt.zones == zone_stat::mode_divergence && opt.calibration ? opt.calibration->label()
-                                   : opt.zones == zone_stat::mode_divergence ? mdmp::format("%g\u00b7\u03c3 mode divergence (m)", double(opt.zone_scale))
-                                   : mdmp::format("%g\u00b7\u221au %s", double(opt.zone_scale), name_of(opt.zones));
-            s.texts.push_back({"zones: radius = " + stat + (c.r.gt_frames > 0 && opt.highlight_outside ? ", red: GT outside" : ""),
+                                   : opt.zones == zone_stat::mode_divergence ? mdmp::format("radius = %g\u00b7\u03c3 mode divergence (m)", double(opt.zone_scale))
+                                   : mdmp::format("radius = %g\u00b7\u221au %s", double(opt.zone_scale), name_of(opt.zones));
+            s.texts.push_back({"zones: " + stat + (c.r.gt_frames > 0 && opt.highlight_outside ? ", red: GT outside" : ""),
                                text_anchor::bottom_left, 1, px * 0.75f});
         }
     }

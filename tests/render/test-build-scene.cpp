@@ -166,6 +166,6 @@ TEST(RenderScene, CalibratedZonesUseTheirScaleAndLabel) {
         }
     const scene s = frame_scene(c, so, 30);
     bool labelled = false;
-    for (const text_overlay & t : s.texts) labelled = labelled || t.text.find("90 % zone (calibrated on cmu22:val)") != std::string::npos;
-    EXPECT_TRUE(labelled);
+    for (const text_overlay & t : s.texts) labelled = labelled || t.text.rfind("zones: 90 % zone (calibrated on cmu22:val)", 0) == 0;
+    EXPECT_TRUE(labelled) << "the legend names the calibrated zone (not \"radius = 90 % zone\")";
 }
