@@ -730,7 +730,8 @@ def mpjpe_by_horizon(pred_xyz, gt_xyz, prefix, fps, horizons=MPJPE_HORIZONS_S):
 # synthetic test motion
 # ======================================================================================
 
-def _roty(angle):
+def roty(angle):
+    """Rotation matrices [..., 3, 3] about +Y by angle [...] (rad): x' = c x + s z, z' = -s x + c z."""
     c, s = np.cos(angle), np.sin(angle)
     R = np.zeros(np.shape(angle) + (3, 3))
     R[..., 0, 0] = c
@@ -755,10 +756,10 @@ def synthetic_walk(T=60, fps=HML_FPS, speed=1.2, stride_frames=20.0, heading0=0.
     s = w * t + phase
     u = np.clip((t - turn_start) / max(T - 1 - turn_start, 1), 0.0, 1.0)
     heading = heading0 + np.deg2rad(turn_deg) * (u * u * (3 - 2 * u))
-    Rh = _roty(heading)                  # body -> world
+    Rh = roty(heading)                  # body -> world
     tw = twist * np.sin(s)
-    Rhip = np.matmul(Rh, _roty(tw))
-    Rsh = np.matmul(Rh, _roty(-tw))
+    Rhip = np.matmul(Rh, roty(tw))
+    Rsh = np.matmul(Rh, roty(-tw))
 
     def d(*v):
         v = np.broadcast_arrays(*[np.asarray(x, dtype=np.float64) * np.ones(T) for x in v])

@@ -66,11 +66,7 @@ def yaw_aligned(pred, gt):
     p, g = root_relative(np.asarray(pred, np.float64)), root_relative(np.asarray(gt, np.float64))
     a = (g[..., 0] * p[..., 0] + g[..., 2] * p[..., 2]).sum(-1)
     b = (g[..., 0] * p[..., 2] - g[..., 2] * p[..., 0]).sum(-1)
-    c, s = np.cos(np.arctan2(b, a))[..., None], np.sin(np.arctan2(b, a))[..., None]
-    out = p.copy()
-    out[..., 0] = c * p[..., 0] + s * p[..., 2]
-    out[..., 2] = -s * p[..., 0] + c * p[..., 2]
-    return out
+    return p @ np.swapaxes(humanml_ref.roty(np.arctan2(b, a)), -1, -2)  # every joint j: R p_j
 
 
 def paired_difference(a, b, seed=0, resamples=2000):
